@@ -37,8 +37,8 @@ use contact_sph::integrator::{Integrator, TimeStep};
 use contact_sph::riemann::{ExactRiemannSolver, RiemannSampler, RiemannSolution, Wave};
 use contact_sph::scene::reference::GridSolution;
 use contact_sph::scene::{
-    AcousticWave, DEFAULT_CFL, LimiterChoice, PiecewiseScene, RunConfig, Variant, density_peaks, l1_density_against,
-    profile, simulate,
+    AcousticWave, DEFAULT_CFL, LimiterChoice, PiecewiseScene, RunConfig, Variant, first_rise_through, highest_peak_in,
+    l1_density_against, profile, simulate,
 };
 use contact_sph::{
     AntiDiffusiveWeno, ContactSph, Error, Execution, Minmod, NoLimiter, ParticleSystem, Reconstruction, Scheme,
@@ -373,20 +373,14 @@ fn density_at(prof: &Profile, x: f64) -> f64 {
     a.1.rho + (b.1.rho - a.1.rho) * (x - a.0) / (b.0 - a.0)
 }
 
+/// The highest density peak (standing 0.5 above its surroundings) in `range`, NaN if none.
 fn peak_in(prof: &Profile, range: (f64, f64)) -> (f64, f64) {
-    density_peaks(prof, 0.5)
-        .into_iter()
-        .filter(|(x, _)| *x >= range.0 && *x <= range.1)
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .unwrap_or((f64::NAN, f64::NAN))
+    highest_peak_in(prof, range, 0.5).unwrap_or((f64::NAN, f64::NAN))
 }
 
 /// Where the density first rises through 4.9 after x = 0.70: the contact near 0.765.
 fn contact_rise(prof: &Profile) -> f64 {
-    prof.windows(2)
-        .find(|w| w[0].0 >= 0.70 && w[0].1.rho < 4.9 && w[1].1.rho >= 4.9)
-        .map(|w| w[0].0 + (4.9 - w[0].1.rho) / (w[1].1.rho - w[0].1.rho) * (w[1].0 - w[0].0))
-        .unwrap_or(f64::NAN)
+    first_rise_through(prof, 4.9, 0.70).unwrap_or(f64::NAN)
 }
 
 fn wc_run(n: usize, l: LimiterChoice, opts: &Options) -> Option<(Profile, u64, f64)> {

@@ -14,13 +14,24 @@
 //! figures 2 to 6) and `<scene>_<variant>.csv` profiles. Progress goes to
 //! standard error. A variant that fails (conventional SPH on the blast waves,
 //! as the paper reports) is listed with its error.
+//!
+//! Then the Woodward-Colella interacting blast waves (the scene the paper's
+//! abstract names; `--case WC` runs it alone), between reflecting walls, with
+//! every variant at 400 particles, against a grid reference (MUSCL-Hancock,
+//! 4000 cells) since the scene has no closed-form solution: L1(rho) against
+//! the reference and the positions of the two density peaks and the contact,
+//! in `WC.svg` and `WC_<variant>.csv`. The longer study (convergence, 1600
+//! particles, the reference on 8000 cells) is the `boundaries` example's.
 
 #[path = "support/cli.rs"]
 mod cli;
 #[path = "support/plot.rs"]
 mod plot;
 
-use contact_sph::scene::{RunReport, ShockTube, Variant, cases, profile_rows, write_csv};
+use contact_sph::scene::{
+    PiecewiseScene, RunConfig, RunReport, ShockTube, Variant, cases, first_rise_through, highest_peak_in,
+    l1_density_against, profile, profile_rows, write_csv,
+};
 use std::io::Write;
 
 fn main() {
@@ -44,7 +55,9 @@ fn main() {
     let h_override = base_args.iter().any(|a| a == "--h-factor").then_some(base.tube.h_factor);
     std::fs::create_dir_all(&out_dir).unwrap_or_else(|e| cli::fail(&format!("cannot create {out_dir}: {e}")));
 
-    let scenes: Vec<ShockTube> = match &only {
+    let wc = only.as_deref().is_none_or(|name| name.eq_ignore_ascii_case("WC"));
+    let scenes: Vec<ShockTube> = match only.as_deref() {
+        Some(name) if name.eq_ignore_ascii_case("WC") => Vec::new(),
         Some(name) => vec![cases::by_name(name).unwrap_or_else(|| cli::fail(&format!("unknown scene {name}")))],
         None => cases::paper(),
     };
@@ -63,16 +76,7 @@ fn main() {
             let mut cfg = base.config;
             cfg.variant = variant;
             eprint!("{} {}: ", tube.name, variant.label());
-            let mut last = 0.0;
-            let t_end = tube.t_end;
-            let result = tube.run(&cfg, &mut |info| {
-                let frac = info.time / t_end;
-                if frac - last >= 0.1 {
-                    last = frac;
-                    eprint!("{:.0}% ", 100.0 * frac);
-                    let _ = std::io::stderr().flush();
-                }
-            });
+            let result = tube.run(&cfg, &mut progress(tube.t_end));
             eprintln!();
             match result {
                 Ok(r) => {
@@ -103,7 +107,99 @@ fn main() {
             eprintln!("could not draw {path}: {e}");
         }
     }
+    if wc {
+        woodward_colella(&base.config, h_override, &out_dir);
+    }
     eprintln!("figures and profiles in {out_dir}/");
+}
+
+/// A progress callback printing every tenth of the way to `t_end`.
+fn progress(t_end: f64) -> impl FnMut(&contact_sph::integrator::StepInfo) {
+    let mut last = 0.0;
+    move |info| {
+        let frac = info.time / t_end;
+        if frac - last >= 0.1 {
+            last = frac;
+            eprint!("{:.0}% ", 100.0 * frac);
+            let _ = std::io::stderr().flush();
+        }
+    }
+}
+
+/// The Woodward-Colella scene with every variant, against a grid reference.
+fn woodward_colella(base: &RunConfig, h_override: Option<f64>, out_dir: &str) {
+    let mut scene = PiecewiseScene::woodward_colella();
+    if let Some(eta) = h_override {
+        scene.h_factor = eta;
+    }
+    eprint!("WC grid reference (4000 cells) ... ");
+    let grid = scene.grid_reference(4000).unwrap_or_else(|e| cli::fail(&e.to_string()));
+    eprintln!("done");
+    type Profile = Vec<(f64, contact_sph::gas::Primitive<f64>)>;
+    let features = |p: &Profile| {
+        let show = |v: Option<(f64, f64)>| v.map(|(x, r)| format!("({x:.4}, {r:.3})")).unwrap_or_else(|| "-".into());
+        let contact = first_rise_through(p, 4.9, 0.70).map(|x| format!("{x:.4}")).unwrap_or_else(|| "-".into());
+        (show(highest_peak_in(p, (0.62, 0.70), 0.5)), show(highest_peak_in(p, (0.72, 0.82), 0.5)), contact)
+    };
+    let gp: Profile = grid.x.iter().copied().zip(grid.states.iter().copied()).collect();
+    let (g1, g2, gc) = features(&gp);
+    println!();
+    println!("WC at t = {}, walls at 0 and 1; grid reference peaks {g1} {g2}, contact {gc}", scene.t_end);
+    println!(
+        "{:<6} {:<18} {:>5} {:>7} {:>8} {:>12} {:>18} {:>18} {:>8}",
+        "scene", "variant", "N", "steps", "wall_s", "L1 vs grid", "peak near 0.65", "peak near 0.78", "contact"
+    );
+    let mut curves = vec![plot::Curve {
+        label: "grid, 4000 cells".into(),
+        points: gp.iter().map(|(x, s)| (*x, s.rho)).collect(),
+        colour: 0,
+        markers: false,
+    }];
+    for (k, variant) in Variant::ALL.into_iter().enumerate() {
+        if variant == Variant::Sph {
+            // Without viscosity the particles interpenetrate at the blast
+            // fronts and the CFL step collapses: 30 % of t_end took five
+            // minutes at N = 400, against seconds for every other variant.
+            println!("{:<6} {:<18} skipped (no viscosity: the time step collapses at the blast fronts)", "WC", "sph");
+            continue;
+        }
+        let mut cfg = *base;
+        cfg.variant = variant;
+        eprint!("WC {}: ", variant.label());
+        let result = scene.run(&cfg, &mut progress(scene.t_end));
+        eprintln!();
+        match result {
+            Ok(out) => {
+                let prof = profile(&out.system);
+                let (p1, p2, c) = features(&prof);
+                println!(
+                    "{:<6} {:<18} {:>5} {:>7} {:>8.3} {:>12.4e} {p1:>18} {p2:>18} {c:>8}",
+                    "WC",
+                    variant.label(),
+                    scene.n,
+                    out.steps,
+                    out.wall_s,
+                    l1_density_against(&prof, |x| grid.at(x).rho)
+                );
+                let path = format!("{out_dir}/WC_{}.csv", variant.label().replace('/', "-"));
+                if let Ok(f) = std::fs::File::create(&path) {
+                    let _ = write_csv(&profile_rows(&out.system), std::io::BufWriter::new(f));
+                }
+                curves.push(plot::Curve {
+                    label: variant.label(),
+                    points: prof.iter().map(|(x, s)| (*x, s.rho)).collect(),
+                    colour: k + 1,
+                    markers: false,
+                });
+            }
+            Err(e) => println!("{:<6} {:<18} failed: {e}", "WC", variant.label()),
+        }
+    }
+    let path = format!("{out_dir}/WC.svg");
+    let caption = format!("Woodward-Colella blast waves at t = {}, N = {}", scene.t_end, scene.n);
+    if let Err(e) = plot::panels(&path, &caption, "x", &[("density", "rho", curves)]) {
+        eprintln!("could not draw {path}: {e}");
+    }
 }
 
 /// Density, velocity and pressure of every variant against the exact solution.

@@ -154,6 +154,18 @@ pub enum StepError {
         /// The time at which it was requested.
         time: f64,
     },
+    /// A run reached its step limit before its end time
+    /// ([`Integrator::with_step_limit`](crate::integrator::Integrator::with_step_limit)):
+    /// usually a time step that has collapsed.
+    #[error("at t = {time}: step limit of {steps} steps reached before t_end = {t_end}")]
+    StepLimit {
+        /// The limit.
+        steps: u64,
+        /// The time reached.
+        time: f64,
+        /// The end time asked for.
+        t_end: f64,
+    },
     /// A boundary could not be updated.
     #[error("at t = {time}: boundary update failed: {reason}")]
     Boundary {

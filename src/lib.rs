@@ -139,4 +139,7 @@ pub use parallel::Execution;
 pub use particles::{ParticleSystem, SmoothingLength};
 pub use real::Real;
 pub use riemann::{Contact, ExactRiemannSolver, RiemannError, RiemannSampler, RiemannSolver, StarState};
-pub use scheme::{ArtificialViscosity, ContactSph, DensityMode, Reconstruction, Scheme, SphForm, StandardSph, Weights};
+pub use scheme::{
+    ArtificialViscosity, ContactSph, DensityMode, Reconstruction, Scheme, SphForm, StandardSph, VacuumTreatment,
+    Weights,
+};

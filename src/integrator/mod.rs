@@ -151,6 +151,7 @@ pub struct Integrator<const D: usize, S, B = NoBoundary, T: Real = f64> {
     time_step: TimeStep<T>,
     exec: Execution,
     energy: EnergyVariable,
+    step_limit: u64,
     time: f64,
     stats: RunStats,
     fresh: bool,
@@ -191,6 +192,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             time_step,
             exec: Execution::Serial,
             energy: EnergyVariable::default(),
+            step_limit: u64::MAX,
             time: 0.0,
             stats: RunStats::default(),
             fresh: false,
@@ -217,7 +219,10 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     /// smooths the density (at an initial discontinuity), and that launches
     /// acoustic noise from the first step.
     fn initial_summation(&mut self, sys: &mut ParticleSystem<D, T>) -> Result<(), ConfigError> {
-        let step_to_config = |e: StepError| ConfigError::InvalidBoundary { reason: e.to_string() };
+        let step_to_config = |e: StepError| match e {
+            StepError::CoincidentParticles { i, j, .. } => ConfigError::CoincidentParticles { i, j },
+            other => ConfigError::InvalidBoundary { reason: other.to_string() },
+        };
         let pressures: Vec<T> = sys.p[..sys.len()].to_vec();
         self.prepare(sys, 0.0).map_err(step_to_config)?;
         let gas = *sys.gas();
@@ -241,6 +246,15 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     /// Chooses the energy variable advanced (see [`EnergyVariable`]).
     pub fn with_energy(mut self, energy: EnergyVariable) -> Self {
         self.energy = energy;
+        self
+    }
+
+    /// Stops [`run_until`](Integrator::run_until) with
+    /// [`StepError::StepLimit`] once it has taken `steps` steps short of its
+    /// end time: a guard against a run whose time step collapses (an unstable
+    /// scheme can grind on with ever smaller steps instead of failing).
+    pub fn with_step_limit(mut self, steps: u64) -> Self {
+        self.step_limit = steps;
         self
     }
 
@@ -407,6 +421,9 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         // Stop within a relative 1e-12 of t_end rather than take a sliver of a step.
         let tol = 1e-12 * t_end.abs().max(1e-300);
         while self.time < t_end - tol {
+            if self.stats.steps - start.steps >= self.step_limit {
+                return Err(StepError::StepLimit { steps: self.step_limit, time: self.time, t_end });
+            }
             let info = self.step_at_most(sys, t_end - self.time)?;
             observer.observe(sys, &info);
         }

@@ -347,6 +347,17 @@ impl<const D: usize, T: Real> ParticleSystem<D, T> {
         self.masses().iter().zip(self.velocities()).fold(SVector::zeros(), |a, (&m, v)| a + v * m)
     }
 
+    /// The mass-weighted RMS of the fluid's velocity about its mean,
+    /// $\sqrt{\sum_i m_i |v_i - \bar v|^2 / M}$ with $\bar v = \sum_i m_i v_i / M$:
+    /// the velocity noise a quiet run must not amplify.
+    pub fn velocity_dispersion(&self) -> T {
+        let total = self.total_mass();
+        let mean = self.total_momentum() / total;
+        let spread =
+            self.masses().iter().zip(self.velocities()).fold(T::zero(), |a, (&m, v)| a + m * (v - mean).norm_squared());
+        (spread / total).sqrt()
+    }
+
     /// Total energy $\sum_i m_i (e_i + |v_i|^2 / 2)$ of the fluid.
     pub fn total_energy(&self) -> T {
         let half = lit::<T>(0.5);

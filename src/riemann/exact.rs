@@ -379,7 +379,10 @@ impl<T: Real> ExactRiemannSolver<T> {
         u_r: T,
     ) -> Option<Contact<T>> {
         let (one, half, z) = (T::one(), lit::<T>(0.5), gas.z);
-        if half * (one - z) * s.t * s.t > self.tolerance {
+        // Written so that a NaN step (PVRS negative for extreme impedance
+        // ratios, whose power is NaN) fails the test too.
+        let error = half * (one - z) * s.t * s.t;
+        if error > self.tolerance || !error.is_finite() {
             return None;
         }
         let df = (s.sr - s.sl) * gas.inv_gamma;

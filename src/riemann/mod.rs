@@ -39,7 +39,7 @@ pub use exact::{ExactRiemannSolver, ExactSide};
 
 use crate::error::Quantity;
 use crate::gas::{IdealGas, Primitive};
-use crate::real::{Real, to_f64};
+use crate::real::{Real, lit, to_f64};
 
 /// One side of a Riemann problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -190,6 +190,20 @@ pub trait RiemannSampler<T: Real = f64>: RiemannSolver<T> {
         left: &Primitive<T>,
         right: &Primitive<T>,
     ) -> Result<RiemannSolution<T>, RiemannError>;
+}
+
+/// The contact of a vacuum-generating problem (Toro, section 4.6): the two
+/// rarefactions leave a vacuum between their fronts
+/// $S^*_L = u_L + 2c_L/(\gamma - 1)$ and $S^*_R = u_R - 2c_R/(\gamma - 1)$,
+/// in which the pressure is zero and the velocity undefined. Returns
+/// $p^* = 0$ and, for $u^*$, the middle of the vacuum, $(S^*_L + S^*_R)/2$.
+///
+/// `left` and `right` are (velocity, sound speed) of each side.
+#[cold]
+pub fn vacuum_contact<T: Real>(gas: &IdealGas<T>, left: (T, T), right: (T, T)) -> Contact<T> {
+    let ((u_l, c_l), (u_r, c_r)) = (left, right);
+    let half = lit::<T>(0.5);
+    Contact { p: T::zero(), u: half * (u_l + u_r) + half * gas.two_over_gm1 * (c_l - c_r) }
 }
 
 /// Checks both states of a problem: densities and pressures positive and

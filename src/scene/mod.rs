@@ -9,12 +9,14 @@ mod acoustic;
 pub mod cases;
 mod compare;
 mod piecewise;
+mod quiet;
 pub mod reference;
 mod run;
 
 pub use acoustic::AcousticWave;
 pub use compare::{ErrorNorms, ExactProfile, shock_position, total_variation};
-pub use piecewise::{PiecewiseScene, density_peaks, l1_density_against};
+pub use piecewise::{PiecewiseScene, density_peaks, first_rise_through, highest_peak_in, l1_density_against};
+pub use quiet::QuietGas;
 pub use run::{
     BoundaryChoice, DEFAULT_CFL, KernelChoice, LimiterChoice, RunConfig, RunOutcome, RunReport, StepChoice, Variant,
     simulate,

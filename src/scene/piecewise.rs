@@ -149,3 +149,23 @@ pub fn density_peaks(profile: &[(f64, Primitive<f64>)], min_height: f64) -> Vec<
     }
     peaks
 }
+
+/// The highest of the [`density_peaks`] standing `min_height` above their
+/// surroundings whose position lies in `[range.0, range.1]`, as
+/// `(x, rho)`; `None` if there is none.
+pub fn highest_peak_in(profile: &[(f64, Primitive<f64>)], range: (f64, f64), min_height: f64) -> Option<(f64, f64)> {
+    density_peaks(profile, min_height)
+        .into_iter()
+        .filter(|(x, _)| *x >= range.0 && *x <= range.1)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// Where the density first rises through `level` at or after `x = from`,
+/// interpolated linearly between the two particles on either side (the
+/// position of a contact or shock front); `None` if it never does.
+pub fn first_rise_through(profile: &[(f64, Primitive<f64>)], level: f64, from: f64) -> Option<f64> {
+    profile
+        .windows(2)
+        .find(|w| w[0].0 >= from && w[0].1.rho < level && w[1].1.rho >= level)
+        .map(|w| w[0].0 + (level - w[0].1.rho) / (w[1].1.rho - w[0].1.rho) * (w[1].0 - w[0].0))
+}

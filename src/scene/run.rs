@@ -173,6 +173,9 @@ pub struct RunConfig {
     pub boundary: BoundaryChoice,
     /// Serial or parallel loops.
     pub execution: Execution,
+    /// Stop with [`StepError::StepLimit`](crate::StepError::StepLimit) after
+    /// this many steps short of the end time (`None`: no limit).
+    pub max_steps: Option<u64>,
 }
 
 /// The default Courant number of the scenes.
@@ -194,6 +197,7 @@ impl Default for RunConfig {
             adaptive_h: true,
             boundary: BoundaryChoice::Dummy,
             execution: Execution::Serial,
+            max_steps: None,
         }
     }
 }
@@ -232,11 +236,13 @@ pub fn simulate(
         boundary: AnyBoundary<f64>,
         t_end: f64,
         dt: TimeStep<f64>,
-        exec: Execution,
+        (exec, max_steps): (Execution, Option<u64>),
         progress: &mut dyn FnMut(&StepInfo),
     ) -> Result<RunOutcome, Error> {
         let name = scheme.name();
-        let mut integ = Integrator::new(scheme, boundary, dt, &mut sys)?.with_execution(exec);
+        let mut integ = Integrator::new(scheme, boundary, dt, &mut sys)?
+            .with_execution(exec)
+            .with_step_limit(max_steps.unwrap_or(u64::MAX));
         let initial = sys.clone();
         let start = Instant::now();
         let stats =
@@ -260,7 +266,7 @@ pub fn simulate(
         cfg: &RunConfig,
         progress: &mut dyn FnMut(&StepInfo),
     ) -> Result<RunOutcome, Error> {
-        let exec = cfg.execution;
+        let exec = (cfg.execution, cfg.max_steps);
         fn contact<K: Kernel<1>, L: Limiter<1>>(
             kernel: K,
             limiter: L,

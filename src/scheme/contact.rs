@@ -9,7 +9,7 @@ use crate::limiter::{Limiter, Line, NoLimiter, Scratch, Stencil};
 use crate::parallel::Execution;
 use crate::particles::{Neighbours, ParticleSystem};
 use crate::real::{Real, lit};
-use crate::riemann::{ExactRiemannSolver, RiemannSolver};
+use crate::riemann::{ExactRiemannSolver, RiemannError, RiemannSolver, vacuum_contact};
 use nalgebra::SVector;
 
 /// Contact SPH (section 3 of the paper): conventional SPH with the particle
@@ -65,6 +65,7 @@ pub struct ContactSph<
     weights: Weights<T>,
     density: DensityMode,
     reconstruction: Reconstruction,
+    vacuum: VacuumTreatment,
     work: ContactWork<D, T, R::Side>,
 }
 
@@ -89,6 +90,30 @@ pub enum Reconstruction {
     /// smooth sound wave (given enough neighbours for the kernel sums,
     /// $\eta \gtrsim 2$), at the price of more ringing at discontinuities.
     ContactPoint,
+}
+
+/// What a pair does whose Riemann problem generates vacuum, i.e. whose
+/// states separate faster than their rarefactions can fill the gap
+/// (Toro, eq. 4.40, fails).
+///
+/// This happens in SPH even when the flow's own Riemann problem does not
+/// generate vacuum: summation density smooths a density jump over the
+/// kernel's support, so a particle next to a strong rarefaction can carry a
+/// lower sound speed than the gas it samples. A reconstructed pair that
+/// generates vacuum is first solved again from the particles' own states
+/// (first order); only when those generate vacuum too does this choice apply.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum VacuumTreatment {
+    /// Use the exact solution's vacuum (Toro, section 4.6): $p^* = 0$, and for
+    /// $v^*$ the middle of the vacuum between the two fronts
+    /// $u_L + 2c_L/(\gamma - 1)$ and $u_R - 2c_R/(\gamma - 1)$
+    /// ([`vacuum_contact`](crate::riemann::vacuum_contact)). The pair then
+    /// exerts no pressure on its particles, as two separated gases do not.
+    #[default]
+    Separate,
+    /// Stop the step with [`StepError::Riemann`] naming the pair, the time
+    /// and the vacuum condition.
+    Refuse,
 }
 
 /// What the pair loop reads of one particle, in one record: a pair touches
@@ -161,6 +186,7 @@ impl<const D: usize, T: Real, L, K, R: RiemannSolver<T>> ContactSph<D, T, L, K, 
             weights,
             density: DensityMode::Summation,
             reconstruction: Reconstruction::default(),
+            vacuum: VacuumTreatment::default(),
             work: ContactWork::default(),
         })
     }
@@ -174,6 +200,12 @@ impl<const D: usize, T: Real, L, K, R: RiemannSolver<T>> ContactSph<D, T, L, K, 
     /// Chooses how far the reconstruction reaches.
     pub fn with_reconstruction(mut self, reconstruction: Reconstruction) -> Self {
         self.reconstruction = reconstruction;
+        self
+    }
+
+    /// Chooses what a vacuum-generating pair does (default: separate).
+    pub fn with_vacuum(mut self, vacuum: VacuumTreatment) -> Self {
+        self.vacuum = vacuum;
         self
     }
 
@@ -204,6 +236,7 @@ impl<const D: usize, T: Real, L> ContactSph<D, T, L, Quintic, ExactRiemannSolver
             weights: Weights::default(),
             density: DensityMode::Summation,
             reconstruction: Reconstruction::default(),
+            vacuum: VacuumTreatment::default(),
             work: ContactWork::default(),
         }
     }
@@ -301,6 +334,7 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
         let solver = &self.solver;
         let (lambda, mu1, mu2) = (self.weights.lambda, self.weights.mu1, self.weights.mu2());
         let continuity = self.density == DensityMode::Continuity;
+        let vacuum = self.vacuum;
         let (two, three) = (lit::<T>(2.0), lit::<T>(3.0));
         let nf = field_count(D);
         w.pairs.run(
@@ -337,11 +371,23 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
                     let u_r = bounded(uj + du_r, ui, uj);
                     let left = solver.prepare(&gas, rho_l, p_l);
                     let right = solver.prepare(&gas, rho_r, p_r);
-                    solver.contact(&gas, &left, u_l, &right, u_r)
+                    match solver.contact(&gas, &left, u_l, &right, u_r) {
+                        Err(RiemannError::Vacuum { .. }) => {
+                            let (left, right) = (solver.prepare(&gas, a.rho, a.p), solver.prepare(&gas, b.rho, b.p));
+                            solver.contact(&gas, &left, ui, &right, uj)
+                        }
+                        other => other,
+                    }
                 } else {
                     solver.contact(&gas, &sides[i], ui, &sides[j], uj)
                 };
-                let c = contact.map_err(|source| StepError::Riemann { i, j, time, source })?;
+                let c = match contact {
+                    Ok(c) => c,
+                    Err(RiemannError::Vacuum { .. }) if vacuum == VacuumTreatment::Separate => {
+                        vacuum_contact(&gas, (ui, a.sound), (uj, b.sound))
+                    }
+                    Err(source) => return Err(StepError::Riemann { i, j, time, source }),
+                };
                 let two_f = two * f;
                 let k_ij = two_f * a.inv_rho * b.inv_rho;
                 let (dvi, dvj) = (c.u - ui, uj - c.u);

@@ -21,7 +21,7 @@ pub(crate) mod pairs;
 mod standard;
 mod weights;
 
-pub use contact::{ContactSph, Reconstruction};
+pub use contact::{ContactSph, Reconstruction, VacuumTreatment};
 pub use standard::{ArtificialViscosity, SphForm, StandardSph};
 pub use weights::Weights;
 

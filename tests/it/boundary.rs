@@ -13,8 +13,8 @@ use contact_sph::integrator::{Integrator, TimeStep};
 use contact_sph::riemann::{ExactRiemannSolver, RiemannSampler, RiemannSolution, Wave};
 use contact_sph::scene::reference::GridSolution;
 use contact_sph::scene::{
-    AcousticWave, BoundaryChoice, DEFAULT_CFL, LimiterChoice, PiecewiseScene, RunConfig, Variant, cases, density_peaks,
-    l1_density_against, profile, simulate,
+    AcousticWave, BoundaryChoice, DEFAULT_CFL, LimiterChoice, PiecewiseScene, RunConfig, Variant, cases,
+    highest_peak_in, l1_density_against, profile, simulate,
 };
 use contact_sph::{
     AntiDiffusiveWeno, BoundaryHandler, ConfigError, ContactSph, Error, Minmod, NoLimiter, ParticleSystem,
@@ -418,13 +418,9 @@ fn woodward_colella_converges() {
     assert!(d400 < d100, "peak near 0.65: offset {d100} at N = 100, {d400} at N = 400");
 }
 
-/// The highest of `density_peaks` (standing 0.5 above their surroundings) in `range`.
+/// The highest density peak (standing 0.5 above its surroundings) in `range`.
 fn peak_in(prof: &Profile, range: (f64, f64)) -> (f64, f64) {
-    density_peaks(prof, 0.5)
-        .into_iter()
-        .filter(|(x, _)| *x >= range.0 && *x <= range.1)
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .unwrap_or_else(|| panic!("no density peak in {range:?}"))
+    highest_peak_in(prof, range, 0.5).unwrap_or_else(|| panic!("no density peak in {range:?}"))
 }
 
 #[test]

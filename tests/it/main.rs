@@ -13,3 +13,4 @@ mod neighbours;
 mod resources;
 mod riemann;
 mod sph;
+mod stress;

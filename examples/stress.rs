@@ -1,0 +1,521 @@
+//! The big stress run: thousands of random shock tubes per contact limiter,
+//! Toro's test 2 and a pressure ratio of 10^6, and the long quiet run (the
+//! full-length versions of the checks in `tests/it/stress.rs`).
+//!
+//! ```text
+//! cargo run --release --example stress
+//! cargo run --release --example stress -- --cases 500 --quiet-steps 10000
+//! cargo run --release --example stress -- --density continuity --quiet-steps 0
+//! ```
+//!
+//! Flags (all optional):
+//! - `--cases N`: random tubes without vacuum (default 2000), each run with
+//!   all four contact limiters; `--vacuum-cases N`: vacuum-generating tubes
+//!   (default N/4)
+//! - `--seed S`: seed of the random tubes (default 2013)
+//! - `--density summation|continuity`: contact SPH's density (default
+//!   summation, the crate's default)
+//! - `--quiet-steps N`: steps of the quiet run (default 100000; 0 skips it),
+//!   `--quiet-particles N` (default 100)
+//! - `--skip-tubes`, `--skip-extremes`
+//!
+//! # Random tubes
+//! Drawn as in the test: $\gamma$ 1.4 or 5/3; left $\rho$ and $p$
+//! log-uniform in [0.1, 10]; density ratio log-uniform in $[10^{-3}, 10^3]$,
+//! pressure ratio in $[10^{-5}, 10^5]$; velocity jump $u_R - u_L = k (c_L + c_R)/2$
+//! with $k$ uniform in $[-5, 5]$, split so that each side moves at the Mach
+//! number $|u_R - u_L|/(c_L + c_R)$. Vacuum-generating tubes have a jump of
+//! 1.001 to 2 times the critical $2(c_L + c_R)/(\gamma - 1)$. Each tube: 100
+//! particles of equal spacing on [0, 1] split at 0.5, adaptive $h = 1.2\, m/\rho$,
+//! dummy rows, 200 steps at CFL 0.3. A run *finishes* if every step succeeds
+//! and every field is finite with $\rho, p > 0$ after each; it is *refused*
+//! on a typed error; anything else (a panic, a NaN after a successful step)
+//! is *broken*. The requirement: no run broken, and every tube without vacuum
+//! finishes with limiters 1 to 3; the violations are listed.
+//!
+//! # Quiet run
+//! Uniform gas ($\rho = p = 1$, $\gamma = 1.4$) with periodic ends, velocity
+//! noise of RMS $10^{-6} c$ (uniform, seeded, zero mean), CFL 0.3, each limiter
+//! with the conservative weights and each energy variable: the RMS velocity
+//! (start, end, largest) and the relative drift of the total energy.
+//!
+//! Results go to standard output, progress to standard error.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::time::Instant;
+
+use contact_sph::boundary::{BoundaryHandler, DummyParticles, Periodic};
+use contact_sph::riemann::{RiemannSampler, Wave};
+use contact_sph::scene::{
+    BoundaryChoice, DEFAULT_CFL, DEFAULT_H_FACTOR, Layout, LimiterChoice, QuietGas, RunConfig, ShockTube, StepChoice,
+    Variant, cases,
+};
+use contact_sph::*;
+
+const CFL: f64 = DEFAULT_CFL;
+const ETA: f64 = DEFAULT_H_FACTOR;
+const TUBE_PARTICLES: usize = 100;
+const TUBE_STEPS: usize = 200;
+
+/// The command line.
+struct Options {
+    cases: usize,
+    vacuum_cases: Option<usize>,
+    seed: u64,
+    density: DensityMode,
+    quiet_steps: usize,
+    quiet_particles: usize,
+    tubes: bool,
+    extremes: bool,
+}
+
+fn fail(message: &str) -> ! {
+    eprintln!("error: {message}");
+    std::process::exit(2)
+}
+
+fn parse() -> Options {
+    let mut o = Options {
+        cases: 2000,
+        vacuum_cases: None,
+        seed: 2013,
+        density: DensityMode::Summation,
+        quiet_steps: 100_000,
+        quiet_particles: 100,
+        tubes: true,
+        extremes: true,
+    };
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        match flag.as_str() {
+            "--skip-tubes" => o.tubes = false,
+            "--skip-extremes" => o.extremes = false,
+            _ => {
+                let value = it.next().unwrap_or_else(|| fail(&format!("{flag} needs a value")));
+                let count =
+                    || value.parse::<usize>().unwrap_or_else(|_| fail(&format!("{flag}: `{value}` is not a count")));
+                match flag.as_str() {
+                    "--cases" => o.cases = count(),
+                    "--vacuum-cases" => o.vacuum_cases = Some(count()),
+                    "--seed" => o.seed = count() as u64,
+                    "--quiet-steps" => o.quiet_steps = count(),
+                    "--quiet-particles" => o.quiet_particles = count().max(10),
+                    "--density" => {
+                        o.density = match value.as_str() {
+                            "summation" => DensityMode::Summation,
+                            "continuity" => DensityMode::Continuity,
+                            _ => fail(&format!("--density: `{value}` is not summation or continuity")),
+                        }
+                    }
+                    _ => fail(&format!("unknown flag {flag}")),
+                }
+            }
+        }
+    }
+    o
+}
+
+/// SplitMix64.
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [lo, hi).
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// The first fluid field that is not finite, or a density, pressure,
+/// internal energy or smoothing length that is not positive.
+fn invalid_field(sys: &ParticleSystem<1>) -> Option<String> {
+    for i in 0..sys.len() {
+        let fields = [
+            ("position", sys.positions()[i][0], false),
+            ("velocity", sys.velocities()[i][0], false),
+            ("density", sys.densities()[i], true),
+            ("pressure", sys.pressures()[i], true),
+            ("internal energy", sys.internal_energies()[i], true),
+            ("smoothing length", sys.smoothing_lengths()[i], true),
+        ];
+        for (name, v, positive) in fields {
+            if !v.is_finite() || (positive && v <= 0.0) {
+                return Some(format!("particle {i}: {name} {v}"));
+            }
+        }
+    }
+    None
+}
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "(non-string panic payload)".to_string()
+    }
+}
+
+/// What became of one run.
+enum Outcome {
+    Finished,
+    Refused(Error),
+    Broken(String),
+}
+
+fn run_steps<S: Scheme<1>, B: BoundaryHandler<1>>(scheme: S, boundary: B, mut sys: ParticleSystem<1>) -> Outcome {
+    let result = catch_unwind(AssertUnwindSafe(move || -> Result<Option<String>, Error> {
+        let mut integ = Integrator::new(scheme, boundary, TimeStep::Cfl(CFL), &mut sys)?;
+        for k in 0..TUBE_STEPS {
+            integ.step(&mut sys)?;
+            if let Some(bad) = invalid_field(&sys) {
+                return Ok(Some(format!("after step {}: {bad}", k + 1)));
+            }
+        }
+        Ok(None)
+    }));
+    match result {
+        Ok(Ok(None)) => Outcome::Finished,
+        Ok(Ok(Some(msg))) => Outcome::Broken(msg),
+        Ok(Err(e)) => Outcome::Refused(e),
+        Err(p) => Outcome::Broken(format!("panic: {}", panic_text(p.as_ref()))),
+    }
+}
+
+fn run_contact(l: LimiterChoice, density: DensityMode, sys: ParticleSystem<1>) -> Outcome {
+    let b = DummyParticles::new(0.0, 1.0).expect("valid domain");
+    match l {
+        LimiterChoice::None => run_steps(ContactSph::with_limiter(NoLimiter).with_density(density), b, sys),
+        LimiterChoice::Minmod => run_steps(ContactSph::with_limiter(Minmod).with_density(density), b, sys),
+        LimiterChoice::Weno5 => run_steps(ContactSph::with_limiter(Weno5Minmod).with_density(density), b, sys),
+        LimiterChoice::Weno5Ad => run_steps(ContactSph::with_limiter(AntiDiffusiveWeno).with_density(density), b, sys),
+    }
+}
+
+/// A random Riemann problem on [0, 1] split at 0.5.
+#[derive(Clone, Copy)]
+struct RandomTube {
+    gamma: f64,
+    left: Primitive,
+    right: Primitive,
+}
+
+impl std::fmt::Display for RandomTube {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (l, r) = (&self.left, &self.right);
+        write!(
+            f,
+            "gamma {:?}, left ({:?}, {:?}, {:?}), right ({:?}, {:?}, {:?})",
+            self.gamma, l.rho, l.u, l.p, r.rho, r.u, r.p
+        )
+    }
+}
+
+impl RandomTube {
+    /// One draw; `vacuum` chooses the vacuum-generating family.
+    fn draw(rng: &mut Rng, vacuum: bool) -> Self {
+        let gamma = if rng.next_u64() & 1 == 0 { 1.4 } else { 5.0 / 3.0 };
+        let rho_l = 10f64.powf(rng.uniform(-1.0, 1.0));
+        let p_l = 10f64.powf(rng.uniform(-1.0, 1.0));
+        let rho_r = rho_l * 10f64.powf(rng.uniform(-3.0, 3.0));
+        let p_r = p_l * 10f64.powf(rng.uniform(-5.0, 5.0));
+        let (cl, cr) = ((gamma * p_l / rho_l).sqrt(), (gamma * p_r / rho_r).sqrt());
+        let du = if vacuum {
+            rng.uniform(1.001, 2.0) * 2.0 * (cl + cr) / (gamma - 1.0)
+        } else {
+            rng.uniform(-5.0, 5.0) * 0.5 * (cl + cr)
+        };
+        let s = du / (cl + cr);
+        Self { gamma, left: Primitive::new(rho_l, -s * cl, p_l), right: Primitive::new(rho_r, s * cr, p_r) }
+    }
+
+    fn vacuum(&self) -> Result<bool, RiemannError> {
+        let gas = IdealGas::new(self.gamma).expect("valid gamma");
+        match ExactRiemannSolver::new().solve(&gas, &self.left, &self.right) {
+            Ok(_) => Ok(false),
+            Err(RiemannError::Vacuum { .. }) => Ok(true),
+            Err(e) => Err(e),
+        }
+    }
+
+    fn system(&self) -> ParticleSystem<1> {
+        ShockTube::new("random", self.left, self.right, self.gamma, (0.0, 1.0), 0.5, 1.0)
+            .with_layout(Layout::Uniform { n: TUBE_PARTICLES })
+            .with_h_factor(ETA)
+            .build(SmoothingLength::Adaptive { eta: ETA })
+            .expect("random tubes are valid scenes")
+    }
+}
+
+/// The time in a step error, if it has one.
+fn error_time(e: &Error) -> Option<f64> {
+    match e {
+        Error::Step(
+            StepError::NonPhysical { time, .. }
+            | StepError::Riemann { time, .. }
+            | StepError::CoincidentParticles { time, .. }
+            | StepError::InvalidTimeStep { time, .. }
+            | StepError::Boundary { time, .. },
+        ) => Some(*time),
+        _ => None,
+    }
+}
+
+fn error_kind(e: &Error) -> &'static str {
+    match e {
+        Error::Step(StepError::Riemann { source: RiemannError::Vacuum { .. }, .. }) => "vacuum",
+        Error::Step(StepError::Riemann { .. }) => "riemann",
+        Error::Step(StepError::NonPhysical { .. }) => "non-physical",
+        Error::Step(StepError::CoincidentParticles { .. }) => "coincident",
+        Error::Step(StepError::InvalidTimeStep { .. }) => "time step",
+        Error::Step(_) => "step (other)",
+        Error::Config(_) => "config",
+        _ => "other",
+    }
+}
+
+#[derive(Default)]
+struct Tally {
+    runs: usize,
+    finished: usize,
+    broken: usize,
+    refused: Vec<(&'static str, usize)>,
+}
+
+impl Tally {
+    fn record(&mut self, o: &Outcome) {
+        self.runs += 1;
+        match o {
+            Outcome::Finished => self.finished += 1,
+            Outcome::Broken(_) => self.broken += 1,
+            Outcome::Refused(e) => {
+                let kind = error_kind(e);
+                match self.refused.iter_mut().find(|(k, _)| *k == kind) {
+                    Some(entry) => entry.1 += 1,
+                    None => self.refused.push((kind, 1)),
+                }
+            }
+        }
+    }
+}
+
+/// Runs `n` tubes of one family; prints the shares and the violations.
+fn tube_family(title: &str, n: usize, vacuum: bool, opts: &Options, rng: &mut Rng) {
+    let start = Instant::now();
+    let mut tallies: [Tally; 4] = Default::default();
+    let mut violations = Vec::new();
+    let (mut at_start, mut expansive) = (0, 0);
+    for case in 0..n {
+        let t = RandomTube::draw(rng, vacuum);
+        let is_vacuum = match t.vacuum() {
+            Ok(v) => v,
+            Err(e) => {
+                violations.push(format!("#{case} {t}: the exact solver failed: {e}"));
+                continue;
+            }
+        };
+        assert_eq!(is_vacuum, vacuum, "the draw gave the wrong family: {t}");
+        let sys = t.system();
+        let mut failed: Vec<&str> = Vec::new();
+        let mut first = None;
+        for (k, l) in LimiterChoice::ALL.into_iter().enumerate() {
+            let o = run_contact(l, opts.density, sys.clone());
+            let violation = match &o {
+                Outcome::Broken(msg) => Some(format!("broken: {msg}")),
+                Outcome::Refused(e) if !vacuum && l != LimiterChoice::None => Some(format!("refused: {e}")),
+                _ => None,
+            };
+            if let Some(v) = violation {
+                failed.push(l.name());
+                if first.is_none() {
+                    if let Outcome::Refused(e) = &o {
+                        at_start += usize::from(error_time(e) == Some(0.0));
+                    }
+                    first = Some(v);
+                }
+            }
+            tallies[k].record(&o);
+        }
+        if let Some(first) = first {
+            expansive += usize::from(t.right.u > t.left.u);
+            violations.push(format!("#{case} {t}: [{}] {first}", failed.join(", ")));
+        }
+        if (case + 1) % 100 == 0 || case + 1 == n {
+            eprintln!(
+                "{title}: {}/{n} cases, {} violations, {:.0} s",
+                case + 1,
+                violations.len(),
+                start.elapsed().as_secs_f64()
+            );
+        }
+    }
+    println!(
+        "\n## {title}: {n} cases, {TUBE_PARTICLES} particles, {TUBE_STEPS} steps at CFL {CFL}, density {:?}, seed {}",
+        opts.density, opts.seed
+    );
+    println!("{:<18} {:>9} {:>8} {:>7}  refused by kind", "variant", "finished", "share", "broken");
+    for (k, l) in LimiterChoice::ALL.into_iter().enumerate() {
+        let t = &tallies[k];
+        println!(
+            "contact/{:<10} {:>4}/{:<4} {:>7.2}% {:>7}  {:?}",
+            l.name(),
+            t.finished,
+            t.runs,
+            100.0 * t.finished as f64 / t.runs.max(1) as f64,
+            t.broken,
+            t.refused
+        );
+    }
+    if violations.is_empty() {
+        println!(
+            "requirement met: no run broken{}",
+            if vacuum { "" } else { ", every tube finished with limiters 1 to 3" }
+        );
+    } else {
+        println!("{} violations ({} expansive, u_R > u_L; {} failed at t = 0):", violations.len(), expansive, at_start);
+        for v in &violations {
+            println!("  {v}");
+        }
+    }
+    eprintln!("{title}: {:.0} s", start.elapsed().as_secs_f64());
+}
+
+/// (1, 0, 1e6) | (1, 0, 1) on [0, 1], 400 particles, until the fastest wave has crossed 0.3.
+fn ratio_1e6() -> ShockTube {
+    let (l, r) = (Primitive::new(1.0, 0.0, 1e6), Primitive::new(1.0, 0.0, 1.0));
+    let gas = IdealGas::new(1.4).unwrap();
+    let sol = ExactRiemannSolver::new().solution(&gas, &l, &r).expect("no vacuum");
+    let outer = |w: Wave| match w {
+        Wave::Shock { speed } => speed.abs(),
+        Wave::Rarefaction { head, .. } => head.abs(),
+    };
+    let speed = outer(sol.left_wave()).max(outer(sol.right_wave()));
+    ShockTube::new("ratio1e6", l, r, 1.4, (0.0, 1.0), 0.5, 0.3 / speed).with_layout(Layout::Uniform { n: 400 })
+}
+
+fn extremes(opts: &Options) {
+    let variants = [
+        Variant::SphAv,
+        Variant::Contact(LimiterChoice::None),
+        Variant::Contact(LimiterChoice::Minmod),
+        Variant::Contact(LimiterChoice::Weno5),
+        Variant::Contact(LimiterChoice::Weno5Ad),
+    ];
+    println!("\n## Toro's test 2 and a pressure ratio of 1e6 (400 particles, dummy rows, CFL {CFL}, adaptive h)");
+    for tube in [cases::toro(2).unwrap(), ratio_1e6()] {
+        for v in variants {
+            eprintln!("{} {}", tube.name, v.label());
+            let density = match v {
+                Variant::Contact(_) => Some(opts.density),
+                _ => None,
+            };
+            let cfg = RunConfig {
+                variant: v,
+                boundary: BoundaryChoice::Dummy,
+                time_step: StepChoice::Cfl(CFL),
+                density,
+                ..RunConfig::default()
+            };
+            let line = match catch_unwind(AssertUnwindSafe(|| tube.run(&cfg, &mut |_| {}))) {
+                Err(p) => format!("BROKEN: panic: {}", panic_text(p.as_ref())),
+                Ok(Err(e)) => format!("refused: {e}"),
+                Ok(Ok(r)) => match invalid_field(&r.outcome.system) {
+                    Some(bad) => format!("BROKEN: finished with {bad}"),
+                    None => format!(
+                        "finished: {} steps to t = {:.4e}, L1(rho) {:.4}, density TV ratio {:.3}",
+                        r.outcome.steps, tube.t_end, r.window.rho, r.tv_ratio
+                    ),
+                },
+            };
+            println!("{:<9} {:<17} {line}", tube.name, v.label());
+        }
+    }
+}
+
+fn quiet_run<S: Scheme<1>>(scheme: S, energy: EnergyVariable, opts: &Options, label: &str) -> Result<String, Error> {
+    let mut sys = QuietGas { h_factor: ETA, ..QuietGas::new(opts.quiet_particles, 2013) }.build()?;
+    let mut integ =
+        Integrator::new(scheme, Periodic::new(0.0, 1.0)?, TimeStep::Cfl(CFL), &mut sys)?.with_energy(energy);
+    let (rms0, e0, p_scale) =
+        (sys.velocity_dispersion(), sys.total_energy(), sys.total_mass() * sys.velocity_dispersion());
+    let mut rms_max = rms0;
+    let start = Instant::now();
+    for k in 0..opts.quiet_steps {
+        integ.step(&mut sys)?;
+        rms_max = rms_max.max(sys.velocity_dispersion());
+        if (k + 1) % 20_000 == 0 {
+            eprintln!("quiet {label}: {} steps, {:.0} s", k + 1, start.elapsed().as_secs_f64());
+        }
+    }
+    let c = IdealGas::new(1.4).unwrap().sound_speed(1.0, 1.0);
+    Ok(format!(
+        "t = {:8.2}  RMS v/c start {:.3e}  end/start {:.3e}  max/start {:.4}  energy drift {:.2e}  momentum drift {:.2e}  ({:.1} s){}",
+        integ.time(),
+        rms0 / c,
+        sys.velocity_dispersion() / rms0,
+        rms_max / rms0,
+        (sys.total_energy() - e0).abs() / e0,
+        sys.total_momentum()[0].abs() / p_scale,
+        start.elapsed().as_secs_f64(),
+        invalid_field(&sys).map(|b| format!("  BROKEN: {b}")).unwrap_or_default()
+    ))
+}
+
+fn quiet(opts: &Options) {
+    println!(
+        "\n## Quiet run: {} particles, periodic, noise 1e-6 c, {} steps at CFL {CFL}, conservative weights, density {:?}",
+        opts.quiet_particles, opts.quiet_steps, opts.density
+    );
+    println!("(momentum drift: |sum m v| over (total mass x initial RMS velocity); it starts at zero)");
+    for l in LimiterChoice::ALL {
+        for energy in [EnergyVariable::Total, EnergyVariable::Internal] {
+            let label = format!("contact/{} {energy:?}", l.name());
+            let d = opts.density;
+            let r = match l {
+                LimiterChoice::None => {
+                    quiet_run(ContactSph::with_limiter(NoLimiter).with_density(d), energy, opts, &label)
+                }
+                LimiterChoice::Minmod => {
+                    quiet_run(ContactSph::with_limiter(Minmod).with_density(d), energy, opts, &label)
+                }
+                LimiterChoice::Weno5 => {
+                    quiet_run(ContactSph::with_limiter(Weno5Minmod).with_density(d), energy, opts, &label)
+                }
+                LimiterChoice::Weno5Ad => {
+                    quiet_run(ContactSph::with_limiter(AntiDiffusiveWeno).with_density(d), energy, opts, &label)
+                }
+            };
+            match r {
+                Ok(line) => println!("{label:<27} {line}"),
+                Err(e) => println!("{label:<27} refused: {e}"),
+            }
+        }
+    }
+}
+
+fn main() {
+    let opts = parse();
+    let start = Instant::now();
+    let mut rng = Rng(opts.seed);
+    if opts.tubes {
+        tube_family("random tubes without vacuum", opts.cases, false, &opts, &mut rng);
+        let nv = opts.vacuum_cases.unwrap_or(opts.cases / 4);
+        tube_family("random vacuum-generating tubes", nv, true, &opts, &mut rng);
+    }
+    if opts.extremes {
+        extremes(&opts);
+    }
+    if opts.quiet_steps > 0 {
+        quiet(&opts);
+    }
+    eprintln!("total {:.0} s", start.elapsed().as_secs_f64());
+}
