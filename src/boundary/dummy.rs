@@ -18,10 +18,13 @@ use nalgebra::SVector;
 /// for with [`DummyParticles::with_rows`]; too few for the support is an
 /// error, as is a fluid particle outside $[a, b]$.
 ///
-/// Dummy particles never move or change after $t = 0$: they keep the density
-/// right at the ends (no particle deficiency in sums and gradients) and act
-/// like the undisturbed gas beyond them, which is right for a shock tube until
-/// a wave reaches its end.
+/// Dummy particles never change after $t = 0$: they keep the density right
+/// at the ends (no particle deficiency in sums and gradients) and act like
+/// the undisturbed gas beyond them, which is right for a shock tube until a
+/// wave reaches its end. Rows whose end state moves ($u \ne 0$) move with it,
+/// $x(t) = x(0) + u t$, as that gas would: rows held still would let the end
+/// particles run into them (inflow) or away from them (outflow). The paper's
+/// tests start at rest at both ends, where the rows stand still.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DummyParticles<T: Real = f64> {
     a: T,
@@ -29,6 +32,10 @@ pub struct DummyParticles<T: Real = f64> {
     rows: Option<usize>,
     /// The fluid particle whose state each ghost holds (the end it continues).
     sources: Vec<usize>,
+    /// Each ghost's position at $t = 0$.
+    start: Vec<T>,
+    /// Whether any row moves.
+    moving: bool,
 }
 
 impl<T: Real> DummyParticles<T> {
@@ -39,7 +46,7 @@ impl<T: Real> DummyParticles<T> {
                 reason: format!("domain [{}, {}] is not a finite interval", to_f64(a), to_f64(b)),
             });
         }
-        Ok(Self { a, b, rows: None, sources: Vec::new() })
+        Ok(Self { a, b, rows: None, sources: Vec::new(), start: Vec::new(), moving: false })
     }
 
     /// Asks for exactly `rows` rows at each end.
@@ -99,6 +106,8 @@ impl<T: Real> BoundaryHandler<1, T> for DummyParticles<T> {
         let (lo, hi) = end_particles(sys);
         let mut ghosts = Vec::new();
         self.sources.clear();
+        self.start.clear();
+        self.moving = false;
         for (end, wall, dir) in [(lo, self.a, -T::one()), (hi, self.b, T::one())] {
             let g = sys.particle(end);
             let dx = g.m / g.rho;
@@ -122,7 +131,9 @@ impl<T: Real> BoundaryHandler<1, T> for DummyParticles<T> {
                 let x = g.x[0] + dir * dx * lit::<T>((k + 1) as f64);
                 ghosts.push(GhostParticle { x: SVector::<T, 1>::new(x), ..g });
                 self.sources.push(end);
+                self.start.push(x);
             }
+            self.moving |= g.v[0] != T::zero();
         }
         let mut gm = sys.ghosts_mut();
         gm.clear();
@@ -133,7 +144,15 @@ impl<T: Real> BoundaryHandler<1, T> for DummyParticles<T> {
     }
 
     #[inline]
-    fn update_positions(&mut self, _: &mut ParticleSystem<1, T>, _: f64) -> Result<(), StepError> {
+    fn update_positions(&mut self, sys: &mut ParticleSystem<1, T>, time: f64) -> Result<(), StepError> {
+        if self.moving {
+            let t = lit::<T>(time);
+            let mut ghosts = sys.ghosts_mut();
+            for (k, &x0) in self.start.iter().enumerate() {
+                let g = ghosts.get(k);
+                ghosts.set(k, GhostParticle { x: SVector::<T, 1>::new(x0 + g.v[0] * t), ..g });
+            }
+        }
         Ok(())
     }
 

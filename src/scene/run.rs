@@ -178,12 +178,22 @@ pub struct RunConfig {
     pub max_steps: Option<u64>,
 }
 
-/// The default Courant number of the scenes.
-pub const DEFAULT_CFL: f64 = 0.3;
+/// The default Courant number of the scenes, $C$ in
+/// $\Delta t = C \min_i h_i / v^{sig}_i$ ([`TimeStep::Cfl`]).
+///
+/// The signal speed $v^{sig}$ of a pair is $c_i + c_j$ plus three times the
+/// approach speed, about twice a grid code's $|u| + c$, and $h = \eta\,
+/// m/\rho$ is $1.2$ particle spacings: $C = 0.8$ is an acoustic Courant
+/// number $c\,\Delta t/\Delta x$ of about 0.5. Bisection (`examples/cfl_sweep.rs`,
+/// `docs/performance.md`) finds every contact variant stable on the paper's
+/// tests up to $C \ge 1.6$ (T41 with limiter 2 is the tightest), with the
+/// density's L1 error and total variation at $C = 1$ within 1 % of those at
+/// $C = 0.1$; 0.8 keeps a factor 2 from the tightest limit.
+pub const DEFAULT_CFL: f64 = 0.8;
 
 impl Default for RunConfig {
     /// Contact SPH with limiter 3, quintic kernel, conservative weights, the
-    /// scheme's density default, CFL 0.3, adaptive $h$, dummy particles.
+    /// scheme's density default, CFL [`DEFAULT_CFL`], adaptive $h$, dummy particles.
     fn default() -> Self {
         Self {
             variant: Variant::Contact(LimiterChoice::Weno5Ad),

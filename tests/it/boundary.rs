@@ -13,8 +13,8 @@ use contact_sph::integrator::{Integrator, TimeStep};
 use contact_sph::riemann::{ExactRiemannSolver, RiemannSampler, RiemannSolution, Wave};
 use contact_sph::scene::reference::GridSolution;
 use contact_sph::scene::{
-    AcousticWave, BoundaryChoice, DEFAULT_CFL, LimiterChoice, PiecewiseScene, RunConfig, Variant, cases,
-    highest_peak_in, l1_density_against, profile, simulate,
+    AcousticWave, BoundaryChoice, DEFAULT_CFL, Layout, LimiterChoice, PiecewiseScene, RunConfig, ShockTube, Variant,
+    cases, highest_peak_in, l1_density_against, profile, simulate,
 };
 use contact_sph::{
     AntiDiffusiveWeno, BoundaryHandler, ConfigError, ContactSph, Error, Minmod, NoLimiter, ParticleSystem,
@@ -166,6 +166,34 @@ fn gas_at_rest_stays_at_rest_with_dummy_particles() {
 
 // ---------------------------------------------------------------------------
 // Reflection from a wall at rest, and a piston.
+
+/// Two rarefactions running apart, with gas flowing out at both ends
+/// ($u = \mp 0.43$, $\rho = p = 1$, $\gamma = 5/3$): dummy rows that move
+/// with their end state let the ends flow out as the undisturbed gas would,
+/// so the whole domain, ends included, matches the exact solution. Rows held
+/// still instead let the end particles run into them: with limiter 2 that
+/// made a negative pressure at $t = 0.22$ and, before that, an L1(rho) of
+/// 0.074 at $N = 100$.
+#[test]
+fn moving_dummy_rows_let_the_gas_flow_out_at_the_ends() {
+    let u = 0.4347220846066125;
+    let tube = ShockTube::new(
+        "outflow",
+        Primitive::new(1.0, -u, 1.0),
+        Primitive::new(1.0, u, 1.0),
+        5.0 / 3.0,
+        (0.0, 1.0),
+        0.5,
+        0.3,
+    )
+    .with_layout(Layout::Uniform { n: 200 });
+    for l in LimiterChoice::ALL {
+        let r = tube.run(&contact(l), &mut |_| {}).unwrap_or_else(|e| panic!("{}: {e}", l.name()));
+        // First order has 0.0133 over the whole domain at N = 200, the limiters about 0.006.
+        let bound = if l == LimiterChoice::None { 0.02 } else { 0.01 };
+        assert!(r.whole.rho < bound, "{}: whole-domain L1(rho) {:e}", l.name(), r.whole.rho);
+    }
+}
 
 /// The Riemann problem $(1, u, 1) \mid (1, u - 2, 1)$: two shocks and
 /// $u^* = u - 1$ at the contact. With $u = 1$ it is gas at $u = 1$ against
