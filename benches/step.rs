@@ -1,15 +1,15 @@
-//! Whole time steps, per variant and size, and the pairs that show a scene
-//! pays only for the stages it uses.
+//! Whole time steps, per variant and size. (The pairs that show a scene pays
+//! only for the stages it uses are timed by `examples/step_cost.rs --skip`,
+//! alternately and best-of, which the noise of a shared machine needs.)
 //!
 //! The scene is T42 (Sod) with the crate's defaults, run 40 steps before
 //! timing so the profile has a rarefaction, a contact and a shock.
 
-use contact_sph::boundary::{AnyBoundary, DummyParticles};
-use contact_sph::limiter::{Limiter, Scratch, Stencil};
+use contact_sph::boundary::DummyParticles;
+use contact_sph::limiter::Limiter;
 use contact_sph::scene::cases;
 use contact_sph::*;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use nalgebra::SVector;
 use std::time::Duration;
 
 fn system(n: usize) -> ParticleSystem<1> {
@@ -68,57 +68,5 @@ fn steps(c: &mut Criterion) {
     g.finish();
 }
 
-/// A limiter that computes slopes (all zero): the same results as
-/// `NoLimiter`, but the slope pass and per-pair preparation are not skipped.
-#[derive(Clone, Copy, Debug)]
-struct ZeroSlopes;
-
-impl Limiter<1> for ZeroSlopes {
-    fn name(&self) -> &'static str {
-        "zero-slopes"
-    }
-
-    fn slopes(&self, _: &Stencil<'_, 1>, _: usize, _: &[f64], slopes: &mut [SVector<f64, 1>], _: &mut Scratch<f64>) {
-        slopes.iter_mut().for_each(|s| *s = SVector::zeros());
-    }
-}
-
-/// A boundary that is active (the integrator calls it) but does nothing.
-#[derive(Clone, Copy, Debug)]
-struct Inert;
-
-impl BoundaryHandler<1> for Inert {
-    fn name(&self) -> &'static str {
-        "inert"
-    }
-    fn init(&mut self, _: &mut ParticleSystem<1>, _: f64) -> Result<(), ConfigError> {
-        Ok(())
-    }
-    fn update_positions(&mut self, _: &mut ParticleSystem<1>, _: f64) -> Result<(), StepError> {
-        Ok(())
-    }
-    fn update_states(&mut self, _: &mut ParticleSystem<1>, _: f64) -> Result<(), StepError> {
-        Ok(())
-    }
-}
-
-/// Pairs that show what an unused stage costs.
-fn skipped_stages(c: &mut Criterion) {
-    let n = 10_000;
-    let mut g = c.benchmark_group("skip");
-    g.sample_size(10).measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_millis(500));
-    // No limiter: no slope pass, solver data prepared per particle. Against a
-    // limiter that gives the same (zero) slopes the long way.
-    bench_one(&mut g, "no-limiter", n, contact(NoLimiter), dummies());
-    bench_one(&mut g, "zero-slopes", n, contact(ZeroSlopes), dummies());
-    // No boundary: NoBoundary's stage compiles to nothing; Inert is called and
-    // does nothing (a boundary stage whose work is free); AnyBoundary::None
-    // dispatches at run time; dummy particles do real work (and add pairs).
-    bench_one(&mut g, "no-boundary", n, contact(NoLimiter), NoBoundary);
-    bench_one(&mut g, "inert-boundary", n, contact(NoLimiter), Inert);
-    bench_one(&mut g, "any-boundary-none", n, contact(NoLimiter), AnyBoundary::<f64>::None);
-    g.finish();
-}
-
-criterion_group!(benches, steps, skipped_stages);
+criterion_group!(benches, steps);
 criterion_main!(benches);

@@ -34,6 +34,18 @@ use contact_sph::scene::{
 };
 use std::io::Write;
 
+/// Steps allowed per particle before a run is stopped with
+/// `StepError::StepLimit`. Contact SPH takes 1 to 2 steps per particle on the
+/// paper's tests and 40 on Woodward-Colella, sph-av up to 75 there; standard
+/// SPH without viscosity lets particles interpenetrate at strong shocks, its
+/// time step collapses and it would grind on for hours (the paper's "fails").
+const STEPS_PER_PARTICLE: u64 = 100;
+
+/// The step limit of a run with `n` particles.
+fn step_cap(n: usize) -> u64 {
+    STEPS_PER_PARTICLE * n as u64
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut out_dir = "out/paper".to_string();
@@ -75,6 +87,7 @@ fn main() {
         for variant in Variant::ALL {
             let mut cfg = base.config;
             cfg.variant = variant;
+            cfg.max_steps = cfg.max_steps.or(Some(step_cap(tube.particles().map(|p| p.len()).unwrap_or(0))));
             eprint!("{} {}: ", tube.name, variant.label());
             let result = tube.run(&cfg, &mut progress(tube.t_end));
             eprintln!();
@@ -156,15 +169,9 @@ fn woodward_colella(base: &RunConfig, h_override: Option<f64>, out_dir: &str) {
         markers: false,
     }];
     for (k, variant) in Variant::ALL.into_iter().enumerate() {
-        if variant == Variant::Sph {
-            // Without viscosity the particles interpenetrate at the blast
-            // fronts and the CFL step collapses: 30 % of t_end took five
-            // minutes at N = 400, against seconds for every other variant.
-            println!("{:<6} {:<18} skipped (no viscosity: the time step collapses at the blast fronts)", "WC", "sph");
-            continue;
-        }
         let mut cfg = *base;
         cfg.variant = variant;
+        cfg.max_steps = cfg.max_steps.or(Some(step_cap(scene.n)));
         eprint!("WC {}: ", variant.label());
         let result = scene.run(&cfg, &mut progress(scene.t_end));
         eprintln!();

@@ -1,48 +1,175 @@
-//! The cost of a whole contact-SPH step per interacting pair, for holding
-//! against a naive exact Riemann solve per pair (see docs/performance.md).
+//! What a contact-SPH step costs: per interacting pair (to hold against a
+//! naive exact Riemann solve per pair), per particle across sizes, with and
+//! without threads, and what an unused stage costs (see docs/performance.md).
 //!
 //! ```text
-//! cargo run --release --example step_cost -- [--n 1200] [--h-factor 3] [--repeat 5]
+//! cargo run --release --example step_cost -- [--n 1200] [--h-factor 3] [--steps 100] [--repeat 5] [--threads]
+//! cargo run --release --example step_cost -- --skip [--n 10000]
+//! cargo run --release --example step_cost -- --scaling [--h-factor 1.2]
 //! ```
 //!
 //! The profile is the paper's T42 (a Sod tube) after 40 steps, so that it has
 //! a rarefaction, a contact and a shock, with $h = \eta\, m/\rho$ ($\eta = 3$
 //! by default: a support of nine particle spacings, as the yardstick's
-//! $h = 3\Delta x$). Each variant takes `--steps` steps (default 100), best of
-//! `--repeat` runs; the figure is the time of a step, both Runge-Kutta stages,
-//! the neighbour search, density, reconstruction and integration included,
-//! divided by the number of interacting pairs.
+//! $h = 3\Delta x$), dummy rows at both ends. Each figure is the best of
+//! `--repeat` runs of `--steps` steps: on a shared machine the noise only ever
+//! adds time, so the minimum is the stable statistic. A step is both
+//! Runge-Kutta stages, the neighbour search, density, reconstruction and
+//! integration.
+//!
+//! - default: each contact variant, ns per interacting pair per step;
+//! - `--skip`: pairs that show a scene pays only for the stages it uses, run
+//!   alternately (A, B, A, B, ...) so that a slow spell hits both: no limiter
+//!   against a limiter that computes the same zero slopes the long way; no
+//!   boundary type against an active boundary stage that does nothing and
+//!   against the run-time `AnyBoundary::None` (all three on free ends);
+//! - `--scaling`: contact without limiter and with limiter 3 at
+//!   N = 1e3 ... 1e6, ns per particle per step (fewer steps at large N).
 
-use contact_sph::boundary::DummyParticles;
-use contact_sph::scene::cases;
+use contact_sph::boundary::{AnyBoundary, DummyParticles};
+use contact_sph::limiter::{Scratch, Stencil};
+use contact_sph::scene::{ShockTube, cases};
 use contact_sph::*;
+use nalgebra::SVector;
 use std::time::Instant;
 
-fn cost<S: Scheme<1>>(scheme: S, n: usize, eta: f64, steps: usize, repeat: usize, exec: Execution) -> (f64, usize) {
-    let tube = cases::t42().with_particles(n).with_h_factor(eta);
-    let mut best = f64::INFINITY;
-    let mut pairs = 0;
-    let mut scheme = Some(scheme);
-    let mut sys = tube.build::<f64>(SmoothingLength::Adaptive { eta }).expect("valid scene");
-    let walls = DummyParticles::new(tube.domain.0, tube.domain.1).expect("valid domain");
-    let mut integ = Integrator::new(scheme.take().expect("once"), walls, TimeStep::Cfl(0.3), &mut sys)
-        .expect("valid")
-        .with_execution(exec);
-    for _ in 0..40 {
-        integ.step(&mut sys).expect("step");
-    }
-    for _ in 0..repeat {
-        let start = integ.stats().pair_evaluations;
-        let t = Instant::now();
-        for _ in 0..steps {
+/// A timed run: the integrator and the state it advances.
+struct Bench<S: Scheme<1>, B: BoundaryHandler<1>> {
+    integ: Integrator<1, S, B>,
+    sys: ParticleSystem<1>,
+}
+
+impl<S: Scheme<1>, B: BoundaryHandler<1>> Bench<S, B> {
+    fn new(scheme: S, boundary: impl FnOnce(&ShockTube) -> B, n: usize, eta: f64, exec: Execution) -> Self {
+        let tube = cases::t42().with_particles(n).with_h_factor(eta);
+        let mut sys = tube.build::<f64>(SmoothingLength::Adaptive { eta }).expect("valid scene");
+        let b = boundary(&tube);
+        let mut integ = Integrator::new(scheme, b, TimeStep::Cfl(contact_sph::scene::DEFAULT_CFL), &mut sys)
+            .expect("valid")
+            .with_execution(exec);
+        for _ in 0..40 {
             integ.step(&mut sys).expect("step");
         }
-        let el = t.elapsed().as_secs_f64();
-        let per_step_pairs = (integ.stats().pair_evaluations - start) as f64 / (2.0 * steps as f64);
-        pairs = per_step_pairs as usize;
-        best = best.min(el / steps as f64 / per_step_pairs * 1e9);
+        Self { integ, sys }
     }
-    (best, pairs)
+
+    /// Seconds per step of `steps` steps, and the interacting pairs per step.
+    fn time(&mut self, steps: usize) -> (f64, f64) {
+        let start = self.integ.stats().pair_evaluations;
+        let t = Instant::now();
+        for _ in 0..steps {
+            self.integ.step(&mut self.sys).expect("step");
+        }
+        let el = t.elapsed().as_secs_f64();
+        let pairs = (self.integ.stats().pair_evaluations - start) as f64 / (2.0 * steps as f64);
+        (el / steps as f64, pairs)
+    }
+}
+
+fn dummies(tube: &ShockTube) -> DummyParticles {
+    DummyParticles::new(tube.domain.0, tube.domain.1).expect("valid domain")
+}
+
+fn contact<L: Limiter<1>>(l: L) -> ContactSph<1, f64, L> {
+    ContactSph::new(Quintic, ExactRiemannSolver::new(), l, Weights::default()).expect("valid weights")
+}
+
+/// Best (seconds per step, pairs per step) of `repeat` runs.
+fn best<S: Scheme<1>, B: BoundaryHandler<1>>(b: &mut Bench<S, B>, steps: usize, repeat: usize) -> (f64, f64) {
+    (0..repeat).map(|_| b.time(steps)).fold((f64::INFINITY, 0.0), |acc, t| if t.0 < acc.0 { t } else { acc })
+}
+
+/// A limiter that computes slopes (all zero): the same results as
+/// `NoLimiter`, but the slope pass and the per-pair preparation run.
+#[derive(Clone, Copy, Debug)]
+struct ZeroSlopes;
+
+impl Limiter<1> for ZeroSlopes {
+    fn name(&self) -> &'static str {
+        "zero-slopes"
+    }
+
+    fn slopes(&self, _: &Stencil<'_, 1>, _: usize, _: &[f64], slopes: &mut [SVector<f64, 1>], _: &mut Scratch<f64>) {
+        slopes.iter_mut().for_each(|s| *s = SVector::zeros());
+    }
+}
+
+/// A boundary that is active (the integrator calls it) but does nothing.
+#[derive(Clone, Copy, Debug)]
+struct Inert;
+
+impl BoundaryHandler<1> for Inert {
+    fn name(&self) -> &'static str {
+        "inert"
+    }
+    fn init(&mut self, _: &mut ParticleSystem<1>, _: f64) -> Result<(), ConfigError> {
+        Ok(())
+    }
+    fn update_positions(&mut self, _: &mut ParticleSystem<1>, _: f64) -> Result<(), StepError> {
+        Ok(())
+    }
+    fn update_states(&mut self, _: &mut ParticleSystem<1>, _: f64) -> Result<(), StepError> {
+        Ok(())
+    }
+}
+
+/// Times two runs alternately; returns each one's best seconds per step.
+fn alternate<S1: Scheme<1>, B1: BoundaryHandler<1>, S2: Scheme<1>, B2: BoundaryHandler<1>>(
+    a: &mut Bench<S1, B1>,
+    b: &mut Bench<S2, B2>,
+    steps: usize,
+    repeat: usize,
+) -> (f64, f64) {
+    let (mut ta, mut tb) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..repeat {
+        ta = ta.min(a.time(steps).0);
+        tb = tb.min(b.time(steps).0);
+    }
+    (ta, tb)
+}
+
+fn skip(n: usize, eta: f64, steps: usize, repeat: usize) {
+    println!("N = {n}, eta = {eta}: ms per step, best of {repeat} x {steps} steps, pairs run alternately");
+    let serial = Execution::Serial;
+    let mut none = Bench::new(contact(NoLimiter), dummies, n, eta, serial);
+    let mut zero = Bench::new(contact(ZeroSlopes), dummies, n, eta, serial);
+    let (a, b) = alternate(&mut none, &mut zero, steps, repeat);
+    println!(
+        "no limiter (NoLimiter)        {:8.3}   zero slopes the long way {:8.3}   ratio {:.3}",
+        a * 1e3,
+        b * 1e3,
+        b / a
+    );
+    let mut free = Bench::new(contact(NoLimiter), |_| NoBoundary, n, eta, serial);
+    let mut inert = Bench::new(contact(NoLimiter), |_| Inert, n, eta, serial);
+    let (a, b) = alternate(&mut free, &mut inert, steps, repeat);
+    println!(
+        "no boundary (NoBoundary)      {:8.3}   inert active stage       {:8.3}   ratio {:.3}",
+        a * 1e3,
+        b * 1e3,
+        b / a
+    );
+    let mut free = Bench::new(contact(NoLimiter), |_| NoBoundary, n, eta, serial);
+    let mut any = Bench::new(contact(NoLimiter), |_| AnyBoundary::<f64>::None, n, eta, serial);
+    let (a, b) = alternate(&mut free, &mut any, steps, repeat);
+    println!(
+        "no boundary (NoBoundary)      {:8.3}   AnyBoundary::None        {:8.3}   ratio {:.3}",
+        a * 1e3,
+        b * 1e3,
+        b / a
+    );
+}
+
+fn scaling(eta: f64, repeat: usize) {
+    println!("eta = {eta}: ns per particle per step (best of {repeat}), serial");
+    println!("{:>9} {:>8} {:>14} {:>14}", "N", "steps", "contact/none", "contact/weno5-ad");
+    for n in [1_000usize, 10_000, 100_000, 1_000_000] {
+        let steps = (2_000_000 / n).clamp(5, 200);
+        let mut a = Bench::new(contact(NoLimiter), dummies, n, eta, Execution::Serial);
+        let mut b = Bench::new(contact(AntiDiffusiveWeno), dummies, n, eta, Execution::Serial);
+        let (ta, tb) = alternate(&mut a, &mut b, steps, repeat);
+        println!("{n:>9} {steps:>8} {:>14.1} {:>14.1}", ta / n as f64 * 1e9, tb / n as f64 * 1e9);
+    }
 }
 
 fn main() {
@@ -54,62 +181,28 @@ fn main() {
             .and_then(|v| v.parse().ok())
             .unwrap_or(default)
     };
-    let (n, eta, steps, repeat) = (
-        get("--n", 1200.0) as usize,
-        get("--h-factor", 3.0),
-        get("--steps", 100.0) as usize,
-        get("--repeat", 5.0) as usize,
-    );
-    let exec = if args.iter().any(|a| a == "--threads") { Execution::Parallel } else { Execution::Serial };
-    println!("N = {n}, eta = {eta}: ns per interacting pair per step (best of {repeat} x {steps} steps)");
-    let w = Weights::default();
-    let rows: Vec<(&str, (f64, usize))> = vec![
-        (
-            "contact/none",
-            cost(
-                ContactSph::new(Quintic, ExactRiemannSolver::new(), NoLimiter, w).expect("weights"),
-                n,
-                eta,
-                steps,
-                repeat,
-                exec,
-            ),
-        ),
-        (
-            "contact/minmod",
-            cost(
-                ContactSph::new(Quintic, ExactRiemannSolver::new(), Minmod, w).expect("weights"),
-                n,
-                eta,
-                steps,
-                repeat,
-                exec,
-            ),
-        ),
-        (
-            "contact/weno5",
-            cost(
-                ContactSph::new(Quintic, ExactRiemannSolver::new(), Weno5Minmod, w).expect("weights"),
-                n,
-                eta,
-                steps,
-                repeat,
-                exec,
-            ),
-        ),
-        (
-            "contact/weno5-ad",
-            cost(
-                ContactSph::new(Quintic, ExactRiemannSolver::new(), AntiDiffusiveWeno, w).expect("weights"),
-                n,
-                eta,
-                steps,
-                repeat,
-                exec,
-            ),
-        ),
-    ];
-    for (name, (ns, pairs)) in rows {
-        println!("{name:<18} {ns:>8.1} ns/pair   ({pairs} pairs per step)");
+    let has = |flag: &str| args.iter().any(|a| a == flag);
+    let repeat = get("--repeat", 5.0) as usize;
+    if has("--skip") {
+        return skip(get("--n", 10_000.0) as usize, get("--h-factor", 1.2), get("--steps", 20.0) as usize, repeat);
     }
+    if has("--scaling") {
+        return scaling(get("--h-factor", 1.2), repeat);
+    }
+    let (n, eta, steps) = (get("--n", 1200.0) as usize, get("--h-factor", 3.0), get("--steps", 100.0) as usize);
+    let exec = if has("--threads") { Execution::Parallel } else { Execution::Serial };
+    println!("N = {n}, eta = {eta}, {exec:?}: ns per interacting pair per step (best of {repeat} x {steps} steps)");
+    fn row<L: Limiter<1>>(name: &str, l: L, n: usize, eta: f64, steps: usize, repeat: usize, exec: Execution) {
+        let mut b = Bench::new(contact(l), dummies, n, eta, exec);
+        let (s, pairs) = best(&mut b, steps, repeat);
+        println!(
+            "{name:<18} {:>8.1} ns/pair   {:>9.3} ms/step   ({pairs:.0} pairs per step)",
+            s / pairs * 1e9,
+            s * 1e3
+        );
+    }
+    row("contact/none", NoLimiter, n, eta, steps, repeat, exec);
+    row("contact/minmod", Minmod, n, eta, steps, repeat, exec);
+    row("contact/weno5", Weno5Minmod, n, eta, steps, repeat, exec);
+    row("contact/weno5-ad", AntiDiffusiveWeno, n, eta, steps, repeat, exec);
 }

@@ -37,9 +37,11 @@ use nalgebra::SVector;
 /// its particle towards $A_{ij}$ (how far: [`Reconstruction`]), then bounded
 /// to the interval between the two particles' values: the reconstruction never
 /// makes a new extremum between the pair, and density and pressure stay
-/// positive by construction, so the solver never sees an unphysical state
-/// (no fallback is needed, and none is counted). For linear data the bound is
-/// inactive.
+/// positive by construction, so the solver never sees an unphysical state.
+/// For linear data the bound is inactive. Bounded states can still separate
+/// faster than their rarefactions fill the gap: such a pair is solved again
+/// from the particles' own states, and what then still generates vacuum is
+/// handled as [`VacuumTreatment`] says.
 ///
 /// # Cost of what is off
 /// With [`NoLimiter`] no slopes are computed and each particle's
