@@ -3,7 +3,7 @@
 //! Each domain has its own enum, and every variant carries what a user needs to
 //! act on it (which particle, which quantity, which value, at what time):
 //!
-//! - [`RiemannError`](crate::riemann::RiemannError): a Riemann problem that has
+//! - [`RiemannError`]: a Riemann problem that has
 //!   no solution or could not be solved;
 //! - [`ConfigError`]: a particle system, scene or parameter set that is invalid
 //!   before anything runs;

@@ -206,7 +206,7 @@ pub struct Primitive<T: Real = f64> {
 }
 
 impl<T: Real> Primitive<T> {
-    /// A state from density, velocity and pressure (not validated; see [`Primitive::validate`]).
+    /// A state from density, velocity and pressure (not validated; see [`Primitive::invalid_field`]).
     #[inline]
     pub fn new(rho: T, u: T, p: T) -> Self {
         Self { rho, u, p }

@@ -3,7 +3,7 @@
 //! A [`ShockTube`] describes a 1D Riemann problem on a finite domain and how to
 //! lay particles on it; [`ShockTube::build`] makes the [`ParticleSystem`].
 //! [`cases`] holds the paper's tests T41 to T45 and T43g3 and Toro's tests 1
-//! to 5. [`compare`] measures a run against the exact solution.
+//! to 5. [`ErrorNorms`] and [`ExactProfile`] measure a run against the exact solution.
 
 mod acoustic;
 pub mod cases;
