@@ -45,7 +45,7 @@
 
 use std::time::Instant;
 
-use contact_sph::scene::{LimiterChoice, RunConfig, ShockTube, StepChoice, Variant, cases};
+use contact_sph::scene::{RunConfig, ShockTube, StepChoice, Variant, cases};
 use contact_sph::{Error, StepError};
 
 const LO: f64 = 0.05;
@@ -182,13 +182,7 @@ fn main() {
     let mut scenes = vec![cases::t42(), cases::t44()];
     let mut n: Option<usize> = None;
     let mut top = HI;
-    let mut variants = vec![
-        Variant::SphAv,
-        Variant::Contact(LimiterChoice::None),
-        Variant::Contact(LimiterChoice::Minmod),
-        Variant::Contact(LimiterChoice::Weno5),
-        Variant::Contact(LimiterChoice::Weno5Ad),
-    ];
+    let mut variants = Variant::CONVERGENT.to_vec();
     let mut it = args.iter();
     while let Some(flag) = it.next() {
         let value = it.next().unwrap_or_else(|| fail(&format!("{flag} needs a value")));

@@ -45,11 +45,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::Instant;
 
 use contact_sph::boundary::{BoundaryHandler, DummyParticles, Periodic};
-use contact_sph::riemann::{RiemannSampler, Wave};
 use contact_sph::scene::{
-    BoundaryChoice, DEFAULT_CFL, DEFAULT_H_FACTOR, Layout, LimiterChoice, QuietGas, RunConfig, ShockTube, StepChoice,
-    Variant, cases,
+    BoundaryChoice, DEFAULT_CFL, DEFAULT_H_FACTOR, LimiterChoice, QuietGas, RunConfig, StepChoice, Variant, cases,
 };
+use contact_sph::testing::{Problem, invalid_field, panic_text, run_checked};
 use contact_sph::*;
 
 const CFL: f64 = DEFAULT_CFL;
@@ -134,61 +133,12 @@ impl Rng {
     }
 }
 
-/// The first fluid field that is not finite, or a density, pressure,
-/// internal energy or smoothing length that is not positive.
-fn invalid_field(sys: &ParticleSystem<1>) -> Option<String> {
-    for i in 0..sys.len() {
-        let fields = [
-            ("position", sys.positions()[i][0], false),
-            ("velocity", sys.velocities()[i][0], false),
-            ("density", sys.densities()[i], true),
-            ("pressure", sys.pressures()[i], true),
-            ("internal energy", sys.internal_energies()[i], true),
-            ("smoothing length", sys.smoothing_lengths()[i], true),
-        ];
-        for (name, v, positive) in fields {
-            if !v.is_finite() || (positive && v <= 0.0) {
-                return Some(format!("particle {i}: {name} {v}"));
-            }
-        }
-    }
-    None
-}
+/// What became of a 1D run.
+type Outcome = contact_sph::testing::Outcome<1>;
 
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "(non-string panic payload)".to_string()
-    }
-}
-
-/// What became of one run.
-enum Outcome {
-    Finished,
-    Refused(Error),
-    Broken(String),
-}
-
-fn run_steps<S: Scheme<1>, B: BoundaryHandler<1>>(scheme: S, boundary: B, mut sys: ParticleSystem<1>) -> Outcome {
-    let result = catch_unwind(AssertUnwindSafe(move || -> Result<Option<String>, Error> {
-        let mut integ = Integrator::new(scheme, boundary, TimeStep::Cfl(CFL), &mut sys)?;
-        for k in 0..TUBE_STEPS {
-            integ.step(&mut sys)?;
-            if let Some(bad) = invalid_field(&sys) {
-                return Ok(Some(format!("after step {}: {bad}", k + 1)));
-            }
-        }
-        Ok(None)
-    }));
-    match result {
-        Ok(Ok(None)) => Outcome::Finished,
-        Ok(Ok(Some(msg))) => Outcome::Broken(msg),
-        Ok(Err(e)) => Outcome::Refused(e),
-        Err(p) => Outcome::Broken(format!("panic: {}", panic_text(p.as_ref()))),
-    }
+/// `TUBE_STEPS` checked steps at the default CFL.
+fn run_steps<S: Scheme<1>, B: BoundaryHandler<1>>(scheme: S, boundary: B, sys: ParticleSystem<1>) -> Outcome {
+    run_checked(scheme, boundary, sys, TimeStep::Cfl(CFL), TUBE_STEPS)
 }
 
 fn run_contact(l: LimiterChoice, density: DensityMode, sys: ParticleSystem<1>) -> Outcome {
@@ -201,59 +151,28 @@ fn run_contact(l: LimiterChoice, density: DensityMode, sys: ParticleSystem<1>) -
     }
 }
 
-/// A random Riemann problem on [0, 1] split at 0.5.
-#[derive(Clone, Copy)]
-struct RandomTube {
-    gamma: f64,
-    left: Primitive,
-    right: Primitive,
+/// A random tube: a Riemann problem on [0, 1] split at 0.5.
+type RandomTube = Problem;
+
+/// One random tube; `vacuum` chooses the vacuum-generating family.
+fn draw(rng: &mut Rng, vacuum: bool) -> Problem {
+    let gamma = if rng.next_u64() & 1 == 0 { 1.4 } else { 5.0 / 3.0 };
+    let rho_l = 10f64.powf(rng.uniform(-1.0, 1.0));
+    let p_l = 10f64.powf(rng.uniform(-1.0, 1.0));
+    let rho_r = rho_l * 10f64.powf(rng.uniform(-3.0, 3.0));
+    let p_r = p_l * 10f64.powf(rng.uniform(-5.0, 5.0));
+    let (cl, cr) = ((gamma * p_l / rho_l).sqrt(), (gamma * p_r / rho_r).sqrt());
+    let du = if vacuum {
+        rng.uniform(1.001, 2.0) * 2.0 * (cl + cr) / (gamma - 1.0)
+    } else {
+        rng.uniform(-5.0, 5.0) * 0.5 * (cl + cr)
+    };
+    Problem::with_jump(gamma, (rho_l, p_l), (rho_r, p_r), du)
 }
 
-impl std::fmt::Display for RandomTube {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let (l, r) = (&self.left, &self.right);
-        write!(
-            f,
-            "gamma {:?}, left ({:?}, {:?}, {:?}), right ({:?}, {:?}, {:?})",
-            self.gamma, l.rho, l.u, l.p, r.rho, r.u, r.p
-        )
-    }
-}
-
-impl RandomTube {
-    /// One draw; `vacuum` chooses the vacuum-generating family.
-    fn draw(rng: &mut Rng, vacuum: bool) -> Self {
-        let gamma = if rng.next_u64() & 1 == 0 { 1.4 } else { 5.0 / 3.0 };
-        let rho_l = 10f64.powf(rng.uniform(-1.0, 1.0));
-        let p_l = 10f64.powf(rng.uniform(-1.0, 1.0));
-        let rho_r = rho_l * 10f64.powf(rng.uniform(-3.0, 3.0));
-        let p_r = p_l * 10f64.powf(rng.uniform(-5.0, 5.0));
-        let (cl, cr) = ((gamma * p_l / rho_l).sqrt(), (gamma * p_r / rho_r).sqrt());
-        let du = if vacuum {
-            rng.uniform(1.001, 2.0) * 2.0 * (cl + cr) / (gamma - 1.0)
-        } else {
-            rng.uniform(-5.0, 5.0) * 0.5 * (cl + cr)
-        };
-        let s = du / (cl + cr);
-        Self { gamma, left: Primitive::new(rho_l, -s * cl, p_l), right: Primitive::new(rho_r, s * cr, p_r) }
-    }
-
-    fn vacuum(&self) -> Result<bool, RiemannError> {
-        let gas = IdealGas::new(self.gamma).expect("valid gamma");
-        match ExactRiemannSolver::new().solve(&gas, &self.left, &self.right) {
-            Ok(_) => Ok(false),
-            Err(RiemannError::Vacuum { .. }) => Ok(true),
-            Err(e) => Err(e),
-        }
-    }
-
-    fn system(&self) -> ParticleSystem<1> {
-        ShockTube::new("random", self.left, self.right, self.gamma, (0.0, 1.0), 0.5, 1.0)
-            .with_layout(Layout::Uniform { n: TUBE_PARTICLES })
-            .with_h_factor(ETA)
-            .build(SmoothingLength::Adaptive { eta: ETA })
-            .expect("random tubes are valid scenes")
-    }
+/// The particles of a random tube: equal spacing, adaptive $h = \eta\, m/\rho$.
+fn system(t: &RandomTube) -> ParticleSystem<1> {
+    t.particles(TUBE_PARTICLES, ETA).expect("random tubes are valid scenes")
 }
 
 /// The time in a step error, if it has one.
@@ -295,7 +214,7 @@ impl Tally {
     fn record(&mut self, o: &Outcome) {
         self.runs += 1;
         match o {
-            Outcome::Finished => self.finished += 1,
+            Outcome::Finished(_) => self.finished += 1,
             Outcome::Broken(_) => self.broken += 1,
             Outcome::Refused(e) => {
                 let kind = error_kind(e);
@@ -315,16 +234,9 @@ fn tube_family(title: &str, n: usize, vacuum: bool, opts: &Options, rng: &mut Rn
     let mut violations = Vec::new();
     let (mut at_start, mut expansive) = (0, 0);
     for case in 0..n {
-        let t = RandomTube::draw(rng, vacuum);
-        let is_vacuum = match t.vacuum() {
-            Ok(v) => v,
-            Err(e) => {
-                violations.push(format!("#{case} {t}: the exact solver failed: {e}"));
-                continue;
-            }
-        };
-        assert_eq!(is_vacuum, vacuum, "the draw gave the wrong family: {t}");
-        let sys = t.system();
+        let t = draw(rng, vacuum);
+        assert_eq!(t.generates_vacuum(), vacuum, "the draw gave the wrong family: {t}");
+        let sys = system(&t);
         let mut failed: Vec<&str> = Vec::new();
         let mut first = None;
         for (k, l) in LimiterChoice::ALL.into_iter().enumerate() {
@@ -389,29 +301,10 @@ fn tube_family(title: &str, n: usize, vacuum: bool, opts: &Options, rng: &mut Rn
     eprintln!("{title}: {:.0} s", start.elapsed().as_secs_f64());
 }
 
-/// (1, 0, 1e6) | (1, 0, 1) on [0, 1], 400 particles, until the fastest wave has crossed 0.3.
-fn ratio_1e6() -> ShockTube {
-    let (l, r) = (Primitive::new(1.0, 0.0, 1e6), Primitive::new(1.0, 0.0, 1.0));
-    let gas = IdealGas::new(1.4).unwrap();
-    let sol = ExactRiemannSolver::new().solution(&gas, &l, &r).expect("no vacuum");
-    let outer = |w: Wave| match w {
-        Wave::Shock { speed } => speed.abs(),
-        Wave::Rarefaction { head, .. } => head.abs(),
-    };
-    let speed = outer(sol.left_wave()).max(outer(sol.right_wave()));
-    ShockTube::new("ratio1e6", l, r, 1.4, (0.0, 1.0), 0.5, 0.3 / speed).with_layout(Layout::Uniform { n: 400 })
-}
-
 fn extremes(opts: &Options) {
-    let variants = [
-        Variant::SphAv,
-        Variant::Contact(LimiterChoice::None),
-        Variant::Contact(LimiterChoice::Minmod),
-        Variant::Contact(LimiterChoice::Weno5),
-        Variant::Contact(LimiterChoice::Weno5Ad),
-    ];
+    let variants = Variant::CONVERGENT;
     println!("\n## Toro's test 2 and a pressure ratio of 1e6 (400 particles, dummy rows, CFL {CFL}, adaptive h)");
-    for tube in [cases::toro(2).unwrap(), ratio_1e6()] {
+    for tube in [cases::toro(2).unwrap(), cases::pressure_ratio_1e6()] {
         for v in variants {
             eprintln!("{} {}", tube.name, v.label());
             let density = match v {

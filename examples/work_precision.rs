@@ -18,7 +18,7 @@ mod cli;
 #[path = "support/plot.rs"]
 mod plot;
 
-use contact_sph::scene::{LimiterChoice, Variant, cases};
+use contact_sph::scene::{Variant, cases};
 use std::io::Write;
 
 fn main() {
@@ -43,13 +43,7 @@ fn main() {
     let mut csv =
         std::fs::File::create(&csv_path).unwrap_or_else(|e| cli::fail(&format!("cannot write {csv_path}: {e}")));
     writeln!(csv, "scene,variant,n,steps,pair_solves,wall_s,l1_rho,l1_u,l1_p").expect("write csv");
-    let variants = [
-        Variant::SphAv,
-        Variant::Contact(LimiterChoice::None),
-        Variant::Contact(LimiterChoice::Minmod),
-        Variant::Contact(LimiterChoice::Weno5),
-        Variant::Contact(LimiterChoice::Weno5Ad),
-    ];
+    let variants = Variant::CONVERGENT;
     let sizes: Vec<usize> =
         std::iter::successors(Some(200usize), |n| Some(n * 2)).take_while(|&n| n <= max_n).collect();
     for name in names.split(',') {

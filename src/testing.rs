@@ -158,6 +158,32 @@ impl Problem {
         Self { gamma, left, right }
     }
 
+    /// The problem with the given densities and pressures and the velocity
+    /// jump $u_R - u_L$ = `du`, split in proportion to the sound speeds:
+    /// $u_L = -\Delta u\, c_L/(c_L + c_R)$, $u_R = \Delta u\, c_R/(c_L + c_R)$, so
+    /// that both sides move at the same Mach number $|\Delta u|/(c_L + c_R)$ in
+    /// the frame of the tube's ends (the Riemann problem is the same in any
+    /// Galilean frame; this one treats both ends alike).
+    pub fn with_jump(gamma: f64, (rho_l, p_l): (f64, f64), (rho_r, p_r): (f64, f64), du: f64) -> Self {
+        let (cl, cr) = ((gamma * p_l / rho_l).sqrt(), (gamma * p_r / rho_r).sqrt());
+        let s = du / (cl + cr);
+        Self::new(gamma, Primitive::new(rho_l, -s * cl, p_l), Primitive::new(rho_r, s * cr, p_r))
+    }
+
+    /// The problem as a shock tube on $[0, 1]$ split at 0.5, `n` particles
+    /// of equal spacing (so masses differ by the density ratio), ending at
+    /// `t_end`.
+    pub fn shock_tube(&self, n: usize, t_end: f64) -> crate::scene::ShockTube {
+        crate::scene::ShockTube::new("random", self.left, self.right, self.gamma, (0.0, 1.0), 0.5, t_end)
+            .with_layout(crate::scene::Layout::Uniform { n })
+    }
+
+    /// The particles of [`shock_tube`](Problem::shock_tube) with adaptive
+    /// $h = \eta\, m/\rho$.
+    pub fn particles(&self, n: usize, eta: f64) -> Result<crate::particles::ParticleSystem<1, f64>, ConfigError> {
+        self.shock_tube(n, 1.0).with_h_factor(eta).build(crate::particles::SmoothingLength::Adaptive { eta })
+    }
+
     /// The gas; fails if $\gamma$ is not finite and greater than 1.
     pub fn gas(&self) -> Result<IdealGas<f64>, ConfigError> {
         IdealGas::new(self.gamma)
@@ -758,5 +784,92 @@ pub mod exact {
             }
             other => Err(check.fail(format!("expected vacuum, the solver gave {other:?}, on the problem {problem}"))),
         }
+    }
+}
+
+/// The first fluid field of `sys` that is not finite, or a density,
+/// pressure, internal energy or smoothing length that is not positive,
+/// described for a failure message.
+pub fn invalid_field<const D: usize>(sys: &crate::particles::ParticleSystem<D, f64>) -> Option<String> {
+    for i in 0..sys.len() {
+        if sys.positions()[i].iter().any(|c| !c.is_finite()) {
+            return Some(format!("particle {i}: position {:?}", sys.positions()[i].as_slice()));
+        }
+        if sys.velocities()[i].iter().any(|c| !c.is_finite()) {
+            return Some(format!("particle {i}: velocity {:?}", sys.velocities()[i].as_slice()));
+        }
+        for (name, v) in [
+            ("density", sys.densities()[i]),
+            ("pressure", sys.pressures()[i]),
+            ("internal energy", sys.internal_energies()[i]),
+            ("smoothing length", sys.smoothing_lengths()[i]),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Some(format!("particle {i}: {name} {v}"));
+            }
+        }
+    }
+    None
+}
+
+/// What became of a checked run ([`run_checked`]).
+#[derive(Debug)]
+pub enum Outcome<const D: usize> {
+    /// Every step done; after each, every field finite and $\rho$, $p$, $e$,
+    /// $h$ positive. The final state.
+    Finished(Box<crate::particles::ParticleSystem<D, f64>>),
+    /// The crate refused with a typed error.
+    Refused(crate::Error),
+    /// What must never happen: a panic, or an invalid field after a step
+    /// that reported success.
+    Broken(String),
+}
+
+/// Runs `steps` steps of `scheme` with `boundary` on `sys` and checks every
+/// field after each ([`invalid_field`]), catching panics: the harness of a
+/// stress test, whose requirement is that a run finishes or refuses with a
+/// typed error, never anything else.
+pub fn run_checked<const D: usize, S, B>(
+    scheme: S,
+    boundary: B,
+    mut sys: crate::particles::ParticleSystem<D, f64>,
+    dt: crate::integrator::TimeStep<f64>,
+    steps: usize,
+) -> Outcome<D>
+where
+    S: crate::scheme::Scheme<D, f64>,
+    B: crate::boundary::BoundaryHandler<D, f64>,
+{
+    use std::panic::{AssertUnwindSafe, catch_unwind};
+    type Checked<const D: usize> = Result<Result<crate::particles::ParticleSystem<D, f64>, String>, crate::Error>;
+    let result = catch_unwind(AssertUnwindSafe(move || -> Checked<D> {
+        let mut integ = crate::integrator::Integrator::new(scheme, boundary, dt, &mut sys)?;
+        if let Some(bad) = invalid_field(&sys) {
+            return Ok(Err(format!("after Integrator::new: {bad}")));
+        }
+        for k in 0..steps {
+            integ.step(&mut sys)?;
+            if let Some(bad) = invalid_field(&sys) {
+                return Ok(Err(format!("after step {} (t = {:e}): {bad}", k + 1, integ.time())));
+            }
+        }
+        Ok(Ok(sys))
+    }));
+    match result {
+        Ok(Ok(Ok(sys))) => Outcome::Finished(Box::new(sys)),
+        Ok(Ok(Err(msg))) => Outcome::Broken(msg),
+        Ok(Err(e)) => Outcome::Refused(e),
+        Err(payload) => Outcome::Broken(format!("panic: {}", panic_text(payload.as_ref()))),
+    }
+}
+
+/// The text of a caught panic.
+pub fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "(non-string panic payload)".to_string()
     }
 }

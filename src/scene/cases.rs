@@ -103,6 +103,28 @@ pub fn t45() -> ShockTube {
     t
 }
 
+/// A pressure ratio of $10^6$: $(1, 0, 10^6)$ against $(1, 0, 1)$, $\gamma = 1.4$,
+/// on $[0, 1]$ split at 0.5, 400 particles evenly spaced, run until the
+/// fastest wave of the exact solution has crossed 0.3 of the half-width 0.5,
+/// so no wave reaches the ends. A stress test of strong shocks (issue list:
+/// "a pressure ratio of 1e6: handled, or refused with a clear error").
+pub fn pressure_ratio_1e6() -> ShockTube {
+    use crate::riemann::{ExactRiemannSolver, RiemannSampler, Wave};
+    let (l, r) = (state(1.0, 0.0, 1e6), state(1.0, 0.0, 1.0));
+    let outer = |w: Wave<f64>| match w {
+        Wave::Shock { speed } => speed.abs(),
+        Wave::Rarefaction { head, .. } => head.abs(),
+    };
+    // The states are valid and do not generate vacuum; the fallback speed
+    // (the left sound speed, 1183) is never used.
+    let speed = crate::gas::IdealGas::new(1.4)
+        .ok()
+        .and_then(|gas| ExactRiemannSolver::new().solution(&gas, &l, &r).ok())
+        .map(|sol| outer(sol.left_wave()).max(outer(sol.right_wave())))
+        .unwrap_or(1183.2);
+    ShockTube::new("ratio1e6", l, r, 1.4, (0.0, 1.0), 0.5, 0.3 / speed).with_layout(Layout::Uniform { n: 400 })
+}
+
 /// Toro's standard test `k` (1 to 5; Toro 2009, table 4.1) on $[0, 1]$ with
 /// $x_0 = 0.5$ and Toro's end times, 400 particles evenly spaced, default $\eta$.
 /// Test 5's states are the rounded star states of tests 3 and 4, as Toro prints them.

@@ -76,6 +76,16 @@ impl Variant {
         Variant::Contact(LimiterChoice::Weno5Ad),
     ];
 
+    /// Every variant but standard SPH without viscosity, which fails on the
+    /// blast waves: the five that the performance and stress studies compare.
+    pub const CONVERGENT: [Variant; 5] = [
+        Variant::SphAv,
+        Variant::Contact(LimiterChoice::None),
+        Variant::Contact(LimiterChoice::Minmod),
+        Variant::Contact(LimiterChoice::Weno5),
+        Variant::Contact(LimiterChoice::Weno5Ad),
+    ];
+
     /// The scheme's name: `sph`, `sph-av` or `contact`.
     pub fn scheme_name(&self) -> &'static str {
         match self {

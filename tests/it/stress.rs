@@ -24,11 +24,12 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use contact_sph::boundary::{AnyBoundary, BoundaryHandler, DummyParticles, Periodic};
-use contact_sph::riemann::{RiemannSampler, Side, Wave};
+use contact_sph::riemann::Side;
 use contact_sph::scene::{
     BoundaryChoice, Layout, LimiterChoice, QuietGas, RunConfig, RunReport, ShockTube, StepChoice, Variant, cases,
 };
 use contact_sph::testing;
+use contact_sph::testing::Problem;
 use contact_sph::*;
 use nalgebra::{Vector1, Vector2};
 use proptest::prelude::*;
@@ -45,80 +46,10 @@ const CFL: f64 = contact_sph::scene::DEFAULT_CFL;
 /// $\eta$ of the random tubes and the quiet run: the scenes' default.
 const ETA: f64 = contact_sph::scene::DEFAULT_H_FACTOR;
 
-/// The first fluid field that is not finite, or a density, pressure,
-/// internal energy or smoothing length that is not positive.
-fn invalid_field<const D: usize>(sys: &ParticleSystem<D>) -> Option<String> {
-    for i in 0..sys.len() {
-        if sys.positions()[i].iter().any(|c| !c.is_finite()) {
-            return Some(format!("particle {i}: position {:?}", sys.positions()[i].as_slice()));
-        }
-        if sys.velocities()[i].iter().any(|c| !c.is_finite()) {
-            return Some(format!("particle {i}: velocity {:?}", sys.velocities()[i].as_slice()));
-        }
-        for (name, v) in [
-            ("density", sys.densities()[i]),
-            ("pressure", sys.pressures()[i]),
-            ("internal energy", sys.internal_energies()[i]),
-            ("smoothing length", sys.smoothing_lengths()[i]),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Some(format!("particle {i}: {name} {v}"));
-            }
-        }
-    }
-    None
-}
+use contact_sph::testing::{invalid_field, panic_text, run_checked as run_steps};
 
-/// The text of a caught panic.
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "(non-string panic payload)".to_string()
-    }
-}
-
-/// What became of one run.
-#[derive(Debug)]
-enum Outcome {
-    /// Every step done; after each, all fields finite and rho, p, e, h positive.
-    Finished(Box<ParticleSystem<1>>),
-    /// The crate refused with a typed error.
-    Refused(Error),
-    /// A panic, or an invalid field after a step that reported success.
-    Broken(String),
-}
-
-/// Runs `steps` steps of `scheme` with `boundary` on `sys`, checking every field after each.
-fn run_steps<S: Scheme<1>, B: BoundaryHandler<1>>(
-    scheme: S,
-    boundary: B,
-    mut sys: ParticleSystem<1>,
-    dt: TimeStep,
-    steps: usize,
-) -> Outcome {
-    let result = catch_unwind(AssertUnwindSafe(move || -> Result<Result<ParticleSystem<1>, String>, Error> {
-        let mut integ = Integrator::new(scheme, boundary, dt, &mut sys)?;
-        if let Some(bad) = invalid_field(&sys) {
-            return Ok(Err(format!("after Integrator::new: {bad}")));
-        }
-        for k in 0..steps {
-            integ.step(&mut sys)?;
-            if let Some(bad) = invalid_field(&sys) {
-                return Ok(Err(format!("after step {} (t = {:e}): {bad}", k + 1, integ.time())));
-            }
-        }
-        Ok(Ok(sys))
-    }));
-    match result {
-        Ok(Ok(Ok(sys))) => Outcome::Finished(Box::new(sys)),
-        Ok(Ok(Err(msg))) => Outcome::Broken(msg),
-        Ok(Err(e)) => Outcome::Refused(e),
-        Err(payload) => Outcome::Broken(format!("panic: {}", panic_text(payload.as_ref()))),
-    }
-}
+/// What became of a 1D run.
+type Outcome = contact_sph::testing::Outcome<1>;
 
 /// [`run_steps`] with contact SPH (default weights, summation density) and the given limiter.
 fn run_contact<B: BoundaryHandler<1>>(
@@ -165,62 +96,13 @@ const TUBE_CASES: usize = 256;
 /// Vacuum-generating cases (refused at the first step, so cheap).
 const VACUUM_CASES: usize = 64;
 
-/// A random Riemann problem on $[0, 1]$ split at 0.5.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct RandomTube {
-    gamma: f64,
-    left: Primitive,
-    right: Primitive,
-}
+/// A random tube: a Riemann problem on $[0, 1]$ split at 0.5, its velocity
+/// jump split in proportion to the sound speeds ([`Problem::with_jump`]).
+type RandomTube = Problem;
 
-impl std::fmt::Display for RandomTube {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let (l, r) = (&self.left, &self.right);
-        write!(
-            f,
-            "gamma {:?}, left ({:?}, {:?}, {:?}), right ({:?}, {:?}, {:?})",
-            self.gamma, l.rho, l.u, l.p, r.rho, r.u, r.p
-        )
-    }
-}
-
-impl RandomTube {
-    /// The tube from its thermodynamic states and the velocity jump
-    /// $u_R - u_L = $ `du`. The jump is split in proportion to the sound
-    /// speeds, $u_L = -\Delta u\, c_L/(c_L + c_R)$, $u_R = \Delta u\, c_R/(c_L + c_R)$,
-    /// so that each side moves at the same Mach number $|\Delta u|/(c_L + c_R)$
-    /// relative to its dummy rows (a Galilean frame: the Riemann problem is the
-    /// same in any).
-    fn new(gamma: f64, (rho_l, p_l): (f64, f64), (rho_r, p_r): (f64, f64), du: f64) -> Self {
-        let (cl, cr) = ((gamma * p_l / rho_l).sqrt(), (gamma * p_r / rho_r).sqrt());
-        let s = du / (cl + cr);
-        Self { gamma, left: Primitive::new(rho_l, -s * cl, p_l), right: Primitive::new(rho_r, s * cr, p_r) }
-    }
-
-    /// The sound speeds.
-    fn sound_speeds(&self) -> (f64, f64) {
-        let c = |s: &Primitive| (self.gamma * s.p / s.rho).sqrt();
-        (c(&self.left), c(&self.right))
-    }
-
-    /// Whether the exact solver reports vacuum (an error other than vacuum is returned as is).
-    fn vacuum(&self) -> Result<bool, RiemannError> {
-        let gas = IdealGas::new(self.gamma).expect("gamma of the strategies is valid");
-        match ExactRiemannSolver::new().solve(&gas, &self.left, &self.right) {
-            Ok(_) => Ok(false),
-            Err(RiemannError::Vacuum { .. }) => Ok(true),
-            Err(e) => Err(e),
-        }
-    }
-
-    /// The particle system: 100 particles, adaptive $h = \eta\, m/\rho$.
-    fn system(&self) -> ParticleSystem<1> {
-        ShockTube::new("random", self.left, self.right, self.gamma, (0.0, 1.0), 0.5, 1.0)
-            .with_layout(Layout::Uniform { n: TUBE_PARTICLES })
-            .with_h_factor(ETA)
-            .build(SmoothingLength::Adaptive { eta: ETA })
-            .expect("random tubes are valid scenes")
-    }
+/// The particles of a random tube: 100 of equal spacing, adaptive $h = \eta\, m/\rho$.
+fn system(t: &RandomTube) -> ParticleSystem<1> {
+    t.particles(TUBE_PARTICLES, ETA).expect("random tubes are valid scenes")
 }
 
 /// $10^e$ with $e$ uniform in `[lo, hi]`.
@@ -247,7 +129,7 @@ fn thermo() -> impl Strategy<Value = (f64, (f64, f64), (f64, f64))> {
 fn tube() -> impl Strategy<Value = RandomTube> {
     (thermo(), -5.0..=5.0f64).prop_map(|((g, l, r), k)| {
         let (cl, cr) = ((g * l.1 / l.0).sqrt(), (g * r.1 / r.0).sqrt());
-        RandomTube::new(g, l, r, k * 0.5 * (cl + cr))
+        Problem::with_jump(g, l, r, k * 0.5 * (cl + cr))
     })
 }
 
@@ -255,7 +137,7 @@ fn tube() -> impl Strategy<Value = RandomTube> {
 fn vacuum_tube() -> impl Strategy<Value = RandomTube> {
     (thermo(), 1.001..=2.0f64).prop_map(|((g, l, r), f)| {
         let (cl, cr) = ((g * l.1 / l.0).sqrt(), (g * r.1 / r.0).sqrt());
-        RandomTube::new(g, l, r, f * 2.0 * (cl + cr) / (g - 1.0))
+        Problem::with_jump(g, l, r, f * 2.0 * (cl + cr) / (g - 1.0))
     })
 }
 
@@ -304,8 +186,14 @@ impl Tally {
 /// Runs one tube with every limiter; `Err` says what broke the requirement.
 /// Non-vacuum tubes must finish with limiters 1 to 3; no run may break.
 fn tube_property(t: &RandomTube, tally: Option<&mut Tally>) -> Result<(), String> {
-    let vacuum = t.vacuum().map_err(|e| format!("exact solver failed on a valid problem: {e}"))?;
-    let sys = t.system();
+    let vacuum = t.generates_vacuum();
+    if !vacuum {
+        let gas = t.gas().map_err(|e| e.to_string())?;
+        ExactRiemannSolver::new()
+            .solve(&gas, &t.left, &t.right)
+            .map_err(|e| format!("exact solver failed on a valid problem: {e}"))?;
+    }
+    let sys = system(t);
     let mut failures = Vec::new();
     let mut outcomes = Vec::new();
     for l in LimiterChoice::ALL {
@@ -347,8 +235,7 @@ fn random_tubes(title: &str, strategy: impl Strategy<Value = RandomTube>, cases:
     for _ in 0..cases {
         let tree = strategy.new_tree(&mut runner).expect("the strategies never reject");
         let t = tree.current();
-        let classified = t.vacuum().map(|v| v == expect_vacuum).unwrap_or(false);
-        assert!(classified, "{title}: the strategy drew a problem of the wrong kind: {t} ({:?})", t.vacuum());
+        assert!(t.generates_vacuum() == expect_vacuum, "{title}: the strategy drew a problem of the wrong kind: {t}");
         if let Err(msg) = tube_property(&t, Some(&mut tally)) {
             failures.push(format!("{t}: {msg}"));
             first_failure.get_or_insert(tree);
@@ -361,7 +248,7 @@ fn random_tubes(title: &str, strategy: impl Strategy<Value = RandomTube>, cases:
         if tree.simplify() {
             loop {
                 let t = tree.current();
-                let fails = t.vacuum().map(|v| v == expect_vacuum).unwrap_or(false)
+                let fails = t.generates_vacuum() == expect_vacuum
                     && match tube_property(&t, None) {
                         Err(msg) => {
                             last = (t, msg);
@@ -403,12 +290,12 @@ fn random_vacuum_tubes_are_refused_or_finish() {
 /// middle and conserves momentum; refusing names the pair and the time.
 #[test]
 fn vacuum_generating_pairs_separate_or_are_refused() {
-    let tube = RandomTube::new(1.4, (1.0, 0.4), (1.0, 0.4), 8.0);
-    assert_eq!(tube.vacuum(), Ok(true));
+    let tube = Problem::with_jump(1.4, (1.0, 0.4), (1.0, 0.4), 8.0);
+    assert!(tube.generates_vacuum());
     let steps = 100;
     let separate = || ContactSph::with_limiter(Minmod);
     let boundary = || DummyParticles::new(0.0, 1.0).unwrap();
-    match run_steps(separate(), boundary(), tube.system(), TimeStep::Cfl(CFL), steps) {
+    match run_steps(separate(), boundary(), system(&tube), TimeStep::Cfl(CFL), steps) {
         Outcome::Finished(sys) => {
             let momentum: f64 = sys.masses().iter().zip(sys.velocities()).map(|(m, v)| m * v[0]).sum();
             let scale: f64 = sys.masses().iter().zip(sys.velocities()).map(|(m, v)| m * v[0].abs()).sum();
@@ -423,7 +310,7 @@ fn vacuum_generating_pairs_separate_or_are_refused() {
         other => panic!("separating vacuum did not run: {other:?}"),
     }
     let refuse = ContactSph::with_limiter(Minmod).with_vacuum(VacuumTreatment::Refuse);
-    match run_steps(refuse, boundary(), tube.system(), TimeStep::Cfl(CFL), steps) {
+    match run_steps(refuse, boundary(), system(&tube), TimeStep::Cfl(CFL), steps) {
         Outcome::Refused(Error::Step(StepError::Riemann { i, j, time, source: RiemannError::Vacuum { .. } })) => {
             assert!(i != j && time == 0.0, "pair ({i}, {j}) at t = {time}");
         }
@@ -444,7 +331,7 @@ fn random_tube_strategy_reaches_its_extremes() {
         let k = (t.right.u - t.left.u) / (0.5 * (cl + cr));
         max_jump = max_jump.max(k);
         min_jump = min_jump.min(k);
-        assert!(!t.vacuum().unwrap(), "{t}");
+        assert!(!t.generates_vacuum(), "{t}");
     }
     // 2000 draws of a uniform exponent come within 1 % of the end of its range;
     // the upper bounds allow the round-off of log10 and of rebuilding the jump.
@@ -458,27 +345,7 @@ fn random_tube_strategy_reaches_its_extremes() {
 // ---------------------------------------------------------------------------
 
 /// The contact variants and `sph-av`.
-const EXTREME_VARIANTS: [Variant; 5] = [
-    Variant::SphAv,
-    Variant::Contact(LimiterChoice::None),
-    Variant::Contact(LimiterChoice::Minmod),
-    Variant::Contact(LimiterChoice::Weno5),
-    Variant::Contact(LimiterChoice::Weno5Ad),
-];
-
-/// (1, 0, 1e6) | (1, 0, 1) on [0, 1], 400 particles, to the time at which the
-/// fastest wave has crossed 0.3 (of the half-width 0.5): no wave reaches the dummies.
-fn ratio_1e6() -> ShockTube {
-    let (l, r) = (Primitive::new(1.0, 0.0, 1e6), Primitive::new(1.0, 0.0, 1.0));
-    let gas = IdealGas::new(1.4).unwrap();
-    let sol = ExactRiemannSolver::new().solution(&gas, &l, &r).expect("no vacuum");
-    let outer = |w: Wave| match w {
-        Wave::Shock { speed } => speed.abs(),
-        Wave::Rarefaction { head, .. } => head.abs(),
-    };
-    let speed = outer(sol.left_wave()).max(outer(sol.right_wave()));
-    ShockTube::new("ratio1e6", l, r, 1.4, (0.0, 1.0), 0.5, 0.3 / speed).with_layout(Layout::Uniform { n: 400 })
-}
+const EXTREME_VARIANTS: [Variant; 5] = Variant::CONVERGENT;
 
 /// Runs `tube` with `variant` (dummy rows, CFL 0.3, adaptive h); a panic is caught and returned as `Err`.
 fn run_scene(tube: &ShockTube, variant: Variant) -> Result<Result<RunReport, Error>, String> {
@@ -524,7 +391,7 @@ fn toro_test_2_is_handled() {
 
 #[test]
 fn pressure_ratio_1e6_is_handled() {
-    extreme_case(&ratio_1e6());
+    extreme_case(&cases::pressure_ratio_1e6());
 }
 
 // ---------------------------------------------------------------------------
@@ -625,24 +492,23 @@ fn quiet_case(l: LimiterChoice, energy: EnergyVariable, steps: usize) {
     }
 }
 
-#[test]
-fn quiet_run_total_energy_none() {
-    quiet_case(LimiterChoice::None, EnergyVariable::Total, QUIET_STEPS);
+/// One test per limiter (so the harness runs them side by side).
+macro_rules! quiet_total_energy_tests {
+    ($($name:ident => $limiter:expr),* $(,)?) => {
+        $(
+            #[test]
+            fn $name() {
+                quiet_case($limiter, EnergyVariable::Total, QUIET_STEPS);
+            }
+        )*
+    };
 }
 
-#[test]
-fn quiet_run_total_energy_minmod() {
-    quiet_case(LimiterChoice::Minmod, EnergyVariable::Total, QUIET_STEPS);
-}
-
-#[test]
-fn quiet_run_total_energy_weno5() {
-    quiet_case(LimiterChoice::Weno5, EnergyVariable::Total, QUIET_STEPS);
-}
-
-#[test]
-fn quiet_run_total_energy_weno5_ad() {
-    quiet_case(LimiterChoice::Weno5Ad, EnergyVariable::Total, QUIET_STEPS);
+quiet_total_energy_tests! {
+    quiet_run_total_energy_none => LimiterChoice::None,
+    quiet_run_total_energy_minmod => LimiterChoice::Minmod,
+    quiet_run_total_energy_weno5 => LimiterChoice::Weno5,
+    quiet_run_total_energy_weno5_ad => LimiterChoice::Weno5Ad,
 }
 
 /// With `EnergyVariable::Internal` the drift is only reported (the variable
@@ -941,6 +807,19 @@ fn fuzz_pipeline(input: &FuzzInput) -> Result<(), TestCaseError> {
     }
 }
 
+/// The exact solver on valid states gives a finite solution with positive
+/// pressure, or refuses for a reason other than an invalid state.
+fn finite_or_refused(gas: &IdealGas, l: &Primitive, r: &Primitive) -> Result<(), TestCaseError> {
+    match ExactRiemannSolver::new().solve(gas, l, r) {
+        Ok(c) => prop_assert!(c.p.is_finite() && c.p > 0.0 && c.u.is_finite(), "{:?} from {:?} {:?}", c, l, r),
+        Err(RiemannError::InvalidState { .. }) => {
+            prop_assert!(false, "valid states refused as invalid: {:?} {:?}", l, r)
+        }
+        Err(_) => {}
+    }
+    Ok(())
+}
+
 proptest! {
     // About a quarter of the systems pass the builder and the integrator's
     // checks and take steps; 2048 cases take well under a second.
@@ -1091,13 +970,7 @@ proptest! {
     ) {
         let gas = IdealGas::new(gamma).unwrap();
         let (l, r) = (Primitive::new(rho_l, u_l, p_l), Primitive::new(rho_r, u_r, p_r));
-        match ExactRiemannSolver::new().solve(&gas, &l, &r) {
-            Ok(c) => prop_assert!(c.p.is_finite() && c.p > 0.0 && c.u.is_finite(), "{:?} from {:?} {:?}", c, l, r),
-            Err(RiemannError::InvalidState { .. }) => {
-                prop_assert!(false, "valid states refused as invalid: {:?} {:?}", l, r)
-            }
-            Err(_) => {}
-        }
+        finite_or_refused(&gas, &l, &r)?;
     }
 
     /// Nearly equal pressures (the solver's weak-wave path) with density ratios
@@ -1114,13 +987,7 @@ proptest! {
     ) {
         let gas = IdealGas::new(gamma).unwrap();
         let (l, r) = (Primitive::new(rho_l, u_l, p * (1.0 + dp)), Primitive::new(rho_r, u_l + du, p));
-        match ExactRiemannSolver::new().solve(&gas, &l, &r) {
-            Ok(c) => prop_assert!(c.p.is_finite() && c.p > 0.0 && c.u.is_finite(), "{:?} from {:?} {:?}", c, l, r),
-            Err(RiemannError::InvalidState { .. }) => {
-                prop_assert!(false, "valid states refused as invalid: {:?} {:?}", l, r)
-            }
-            Err(_) => {}
-        }
+        finite_or_refused(&gas, &l, &r)?;
     }
 
     /// Vacuum-generating problems are reported as vacuum.
