@@ -14,29 +14,15 @@
 //! `cargo bench --bench kernel`; the file takes about 15 s.
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use contact_sph::particles::Neighbours;
 use contact_sph::{CubicSpline, Execution, IdealGas, Kernel, ParticleSystem, Quintic};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector1;
 
-/// xorshift64*: a small seeded generator, so that every run times the same inputs.
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Self(seed.max(1))
-    }
-
-    /// Uniform in [0, 1).
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+#[path = "support/common.rs"]
+mod common;
+use common::Rng;
 
 const BATCH: usize = 10_000;
 
@@ -109,13 +95,7 @@ fn neighbour_search(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .sample_size(20)
-        // Keep the whole file short: fewer bootstrap resamples, no plots.
-        .nresamples(10_000)
-        .without_plots();
+    config = common::quick();
     targets = kernels, neighbour_search
 }
 criterion_main!(benches);

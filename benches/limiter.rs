@@ -12,29 +12,15 @@
 //! `cargo bench --bench limiter`; the file takes about 25 s.
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use contact_sph::limiter::{Line, LineLimiter};
 use contact_sph::riemann::RiemannSampler;
 use contact_sph::{AntiDiffusiveWeno, ExactRiemannSolver, IdealGas, Minmod, Primitive, Weno5Minmod};
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 
-/// xorshift64*: a small seeded generator, so that every run times the same inputs.
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Self(seed.max(1))
-    }
-
-    /// Uniform in [0, 1).
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+#[path = "support/common.rs"]
+mod common;
+use common::Rng;
 
 const FIELDS: usize = 3;
 
@@ -95,13 +81,7 @@ fn limiters(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .sample_size(20)
-        // Keep the whole file short: fewer bootstrap resamples, no plots.
-        .nresamples(10_000)
-        .without_plots();
+    config = common::quick();
     targets = limiters
 }
 criterion_main!(benches);

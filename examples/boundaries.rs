@@ -33,18 +33,15 @@ mod plot;
 
 use contact_sph::boundary::{AnyBoundary, BoundaryHandler, DummyParticles, ReflectingWall, Wall};
 use contact_sph::gas::{IdealGas, Primitive};
-use contact_sph::integrator::{Integrator, TimeStep};
+use contact_sph::integrator::{Integrator, StepInfo, TimeStep};
 use contact_sph::riemann::{ExactRiemannSolver, RiemannSampler, RiemannSolution, Wave};
 use contact_sph::scene::reference::GridSolution;
 use contact_sph::scene::{
-    AcousticWave, DEFAULT_CFL, LimiterChoice, PiecewiseScene, RunConfig, Variant, first_rise_through, highest_peak_in,
-    l1_density_against, profile, simulate,
+    AcousticWave, DEFAULT_CFL, LimiterChoice, LimiterVisitor, PiecewiseScene, RunConfig, ShockTube, Variant,
+    density_at, density_crossings, first_rise_through, highest_peak_in, l1_density_against, l1_errors_in,
+    mean_state_in, profile, simulate,
 };
-use contact_sph::{
-    AntiDiffusiveWeno, ContactSph, Error, Execution, Minmod, NoLimiter, ParticleSystem, Reconstruction, Scheme,
-    SmoothingLength, Weno5Minmod,
-};
-use nalgebra::Vector1;
+use contact_sph::{ContactSph, Error, Execution, Limiter, ParticleSystem, Reconstruction, SmoothingLength};
 use std::time::Instant;
 
 const GAMMA: f64 = 1.4;
@@ -88,57 +85,38 @@ fn config(l: LimiterChoice, opts: &Options) -> RunConfig {
 
 /// `n` particles at the centres of equal cells of `[a, b]` in state `s`,
 /// masses $\rho \Delta x$, adaptive $h = 1.2\, m/\rho$.
-fn column(n: usize, (a, b): (f64, f64), s: Primitive<f64>) -> ParticleSystem<1> {
-    let dx = (b - a) / n as f64;
-    ParticleSystem::<1>::builder(IdealGas::new(GAMMA).unwrap())
-        .positions((0..n).map(|k| Vector1::new(a + (k as f64 + 0.5) * dx)).collect())
-        .velocities(vec![Vector1::new(s.u); n])
-        .masses(vec![s.rho * dx; n])
-        .densities(vec![s.rho; n])
-        .pressures(vec![s.p; n])
-        .smoothing_lengths(vec![1.2 * dx; n])
-        .smoothing_rule(SmoothingLength::Adaptive { eta: 1.2 })
-        .build()
+fn column(n: usize, domain: (f64, f64), s: Primitive<f64>) -> ParticleSystem<1> {
+    ShockTube::uniform(s, GAMMA, domain, n)
+        .with_h_factor(1.2)
+        .build(SmoothingLength::Adaptive { eta: 1.2 })
         .unwrap_or_else(|e| fail(&e.to_string()))
 }
 
 // ---------------------------------------------------------------------------
 // 1. Gas at rest.
 
-fn steps_with<S: Scheme<1>, B: BoundaryHandler<1>>(
-    scheme: S,
-    boundary: B,
-    sys: &mut ParticleSystem<1>,
-    steps: usize,
-    exec: Execution,
-    watch: &mut dyn FnMut(&ParticleSystem<1>),
-) -> Result<(), Error> {
-    let mut integ = Integrator::new(scheme, boundary, TimeStep::Cfl(DEFAULT_CFL), sys)?.with_execution(exec);
-    for _ in 0..steps {
-        integ.step(sys)?;
-        watch(sys);
-    }
-    Ok(())
-}
-
+/// `steps` steps of contact SPH with limiter `l` (the crate's defaults),
+/// calling `watch` after each.
 fn contact_steps<B: BoundaryHandler<1>>(
     l: LimiterChoice,
     b: B,
     sys: &mut ParticleSystem<1>,
-    steps: usize,
+    steps: u64,
     exec: Execution,
     watch: &mut dyn FnMut(&ParticleSystem<1>),
 ) -> Result<(), Error> {
-    match l {
-        LimiterChoice::None => steps_with(ContactSph::<1, f64, _>::with_limiter(NoLimiter), b, sys, steps, exec, watch),
-        LimiterChoice::Minmod => steps_with(ContactSph::<1, f64, _>::with_limiter(Minmod), b, sys, steps, exec, watch),
-        LimiterChoice::Weno5 => {
-            steps_with(ContactSph::<1, f64, _>::with_limiter(Weno5Minmod), b, sys, steps, exec, watch)
-        }
-        LimiterChoice::Weno5Ad => {
-            steps_with(ContactSph::<1, f64, _>::with_limiter(AntiDiffusiveWeno), b, sys, steps, exec, watch)
+    struct Steps<'a, B>(B, &'a mut ParticleSystem<1>, u64, Execution, &'a mut dyn FnMut(&ParticleSystem<1>));
+    impl<B: BoundaryHandler<1>> LimiterVisitor for Steps<'_, B> {
+        type Output = Result<(), Error>;
+        fn visit<L: Limiter<1>>(self, l: L) -> Self::Output {
+            let Steps(b, sys, steps, exec, watch) = self;
+            let scheme = ContactSph::<1, f64, _>::with_limiter(l);
+            let mut integ = Integrator::new(scheme, b, TimeStep::Cfl(DEFAULT_CFL), sys)?.with_execution(exec);
+            integ.run_steps(sys, steps, &mut |s: &ParticleSystem<1>, _: &StepInfo| watch(s))?;
+            Ok(())
         }
     }
+    l.visit(Steps(b, sys, steps, exec, watch))
 }
 
 fn gas_at_rest(opts: &Options) {
@@ -191,39 +169,6 @@ fn shock_speed(w: Wave<f64>) -> f64 {
         Wave::Rarefaction { .. } => fail("expected a shock"),
     }
 }
-
-fn l1_errors(prof: &Profile, region: (f64, f64), exact: impl Fn(f64) -> Primitive<f64>) -> [f64; 3] {
-    let mut acc = [0.0; 3];
-    let mut n = 0;
-    for (x, s) in prof.iter().filter(|(x, _)| *x >= region.0 && *x <= region.1) {
-        let e = exact(*x);
-        acc[0] += (s.rho - e.rho).abs();
-        acc[1] += (s.u - e.u).abs();
-        acc[2] += (s.p - e.p).abs();
-        n += 1;
-    }
-    acc.map(|a| a / n.max(1) as f64)
-}
-
-fn crossings(prof: &Profile, level: f64, region: (f64, f64)) -> Vec<f64> {
-    prof.windows(2)
-        .filter(|w| w[0].0 >= region.0 && w[1].0 <= region.1)
-        .filter(|w| (w[0].1.rho - level) * (w[1].1.rho - level) < 0.0)
-        .map(|w| w[0].0 + (level - w[0].1.rho) / (w[1].1.rho - w[0].1.rho) * (w[1].0 - w[0].0))
-        .collect()
-}
-
-fn mean_state(prof: &Profile, region: (f64, f64)) -> Primitive<f64> {
-    let v: Vec<&Primitive<f64>> =
-        prof.iter().filter(|(x, _)| *x >= region.0 && *x <= region.1).map(|(_, s)| s).collect();
-    let k = v.len().max(1) as f64;
-    Primitive::new(
-        v.iter().map(|s| s.rho).sum::<f64>() / k,
-        v.iter().map(|s| s.u).sum::<f64>() / k,
-        v.iter().map(|s| s.p).sum::<f64>() / k,
-    )
-}
-
 /// One of the two wall scenes.
 struct WallScene {
     name: &'static str,
@@ -315,10 +260,10 @@ fn walls(opts: &Options) {
                     }
                 };
                 let prof = profile(&out.system);
-                let e = l1_errors(&prof, region, |x| (scene.exact)(&scene.sol, x, T_WALL));
-                let x = crossings(&prof, level, region);
+                let e = l1_errors_in(&prof, region, |x| (scene.exact)(&scene.sol, x, T_WALL)).0;
+                let x = density_crossings(&prof, level, region);
                 let shock = if x.len() == 1 { x[0] } else { f64::NAN };
-                let pl = mean_state(&prof, plateau_region);
+                let pl = mean_state_in(&prof, plateau_region).unwrap_or(Primitive::new(f64::NAN, f64::NAN, f64::NAN));
                 println!(
                     "{n:>4} {:<9} {:>10.3e} {:>10.3e} {:>10.3e} {:>9.5} {:>11.3} {:>9.5} {:>9.6} {:>9.5}",
                     l.name(),
@@ -360,19 +305,6 @@ fn walls(opts: &Options) {
 
 // ---------------------------------------------------------------------------
 // 3. Woodward-Colella.
-
-fn density_at(prof: &Profile, x: f64) -> f64 {
-    let k = prof.partition_point(|p| p.0 < x);
-    if k == 0 {
-        return prof[0].1.rho;
-    }
-    if k == prof.len() {
-        return prof[k - 1].1.rho;
-    }
-    let (a, b) = (&prof[k - 1], &prof[k]);
-    a.1.rho + (b.1.rho - a.1.rho) * (x - a.0) / (b.0 - a.0)
-}
-
 /// The highest density peak (standing 0.5 above its surroundings) in `range`, NaN if none.
 fn peak_in(prof: &Profile, range: (f64, f64)) -> (f64, f64) {
     highest_peak_in(prof, range, 0.5).unwrap_or((f64::NAN, f64::NAN))

@@ -46,7 +46,8 @@ use std::time::Instant;
 
 use contact_sph::boundary::{BoundaryHandler, DummyParticles, Periodic};
 use contact_sph::scene::{
-    BoundaryChoice, DEFAULT_CFL, DEFAULT_H_FACTOR, LimiterChoice, QuietGas, RunConfig, StepChoice, Variant, cases,
+    BoundaryChoice, DEFAULT_CFL, DEFAULT_H_FACTOR, LimiterChoice, LimiterVisitor, QuietGas, RunConfig, StepChoice,
+    Variant, cases,
 };
 use contact_sph::testing::{Problem, invalid_field, panic_text, run_checked};
 use contact_sph::*;
@@ -142,13 +143,15 @@ fn run_steps<S: Scheme<1>, B: BoundaryHandler<1>>(scheme: S, boundary: B, sys: P
 }
 
 fn run_contact(l: LimiterChoice, density: DensityMode, sys: ParticleSystem<1>) -> Outcome {
-    let b = DummyParticles::new(0.0, 1.0).expect("valid domain");
-    match l {
-        LimiterChoice::None => run_steps(ContactSph::with_limiter(NoLimiter).with_density(density), b, sys),
-        LimiterChoice::Minmod => run_steps(ContactSph::with_limiter(Minmod).with_density(density), b, sys),
-        LimiterChoice::Weno5 => run_steps(ContactSph::with_limiter(Weno5Minmod).with_density(density), b, sys),
-        LimiterChoice::Weno5Ad => run_steps(ContactSph::with_limiter(AntiDiffusiveWeno).with_density(density), b, sys),
+    struct Run(DensityMode, ParticleSystem<1>);
+    impl LimiterVisitor for Run {
+        type Output = Outcome;
+        fn visit<L: Limiter<1>>(self, l: L) -> Outcome {
+            let b = DummyParticles::new(0.0, 1.0).expect("valid domain");
+            run_steps(ContactSph::with_limiter(l).with_density(self.0), b, self.1)
+        }
     }
+    l.visit(Run(density, sys))
 }
 
 /// A random tube: a Riemann problem on [0, 1] split at 0.5.
@@ -372,21 +375,14 @@ fn quiet(opts: &Options) {
     for l in LimiterChoice::ALL {
         for energy in [EnergyVariable::Total, EnergyVariable::Internal] {
             let label = format!("contact/{} {energy:?}", l.name());
-            let d = opts.density;
-            let r = match l {
-                LimiterChoice::None => {
-                    quiet_run(ContactSph::with_limiter(NoLimiter).with_density(d), energy, opts, &label)
+            struct Quiet<'a>(DensityMode, EnergyVariable, &'a Options, &'a str);
+            impl LimiterVisitor for Quiet<'_> {
+                type Output = Result<String, Error>;
+                fn visit<L: Limiter<1>>(self, l: L) -> Self::Output {
+                    quiet_run(ContactSph::with_limiter(l).with_density(self.0), self.1, self.2, self.3)
                 }
-                LimiterChoice::Minmod => {
-                    quiet_run(ContactSph::with_limiter(Minmod).with_density(d), energy, opts, &label)
-                }
-                LimiterChoice::Weno5 => {
-                    quiet_run(ContactSph::with_limiter(Weno5Minmod).with_density(d), energy, opts, &label)
-                }
-                LimiterChoice::Weno5Ad => {
-                    quiet_run(ContactSph::with_limiter(AntiDiffusiveWeno).with_density(d), energy, opts, &label)
-                }
-            };
+            }
+            let r = l.visit(Quiet(opts.density, energy, opts, &label));
             match r {
                 Ok(line) => println!("{label:<27} {line}"),
                 Err(e) => println!("{label:<27} refused: {e}"),

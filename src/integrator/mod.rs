@@ -427,10 +427,31 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             let info = self.step_at_most(sys, t_end - self.time)?;
             observer.observe(sys, &info);
         }
-        Ok(RunStats {
+        Ok(self.stats_since(start))
+    }
+
+    /// Takes `steps` steps, calling `observer` after every step (the
+    /// counterpart of [`run_until`](Integrator::run_until) for a fixed count).
+    pub fn run_steps(
+        &mut self,
+        sys: &mut ParticleSystem<D, T>,
+        steps: u64,
+        observer: &mut impl Observer<D, T>,
+    ) -> Result<RunStats, StepError> {
+        let start = self.stats;
+        for _ in 0..steps {
+            let info = self.step(sys)?;
+            observer.observe(sys, &info);
+        }
+        Ok(self.stats_since(start))
+    }
+
+    /// What was done since the totals were `start`.
+    fn stats_since(&self, start: RunStats) -> RunStats {
+        RunStats {
             steps: self.stats.steps - start.steps,
             pair_evaluations: self.stats.pair_evaluations - start.pair_evaluations,
-        })
+        }
     }
 
     /// After a stage update: pressures (continuity) and smoothing lengths.

@@ -15,11 +15,14 @@ mod run;
 
 pub use acoustic::AcousticWave;
 pub use compare::{ErrorNorms, ExactProfile, shock_position, total_variation};
-pub use piecewise::{PiecewiseScene, density_peaks, first_rise_through, highest_peak_in, l1_density_against};
+pub use piecewise::{
+    PiecewiseScene, density_at, density_crossings, density_peaks, first_rise_through, highest_peak_in,
+    l1_density_against, l1_errors_in, mean_state_in,
+};
 pub use quiet::QuietGas;
 pub use run::{
-    BoundaryChoice, DEFAULT_CFL, KernelChoice, LimiterChoice, RunConfig, RunOutcome, RunReport, StepChoice, Variant,
-    simulate,
+    BoundaryChoice, DEFAULT_CFL, KernelChoice, LimiterChoice, LimiterVisitor, RunConfig, RunOutcome, RunReport,
+    StepChoice, Variant, simulate,
 };
 
 use crate::error::{ConfigError, Quantity};
@@ -151,6 +154,15 @@ impl ShockTube {
     pub fn with_particles(mut self, n: usize) -> Self {
         self.layout = self.layout.scaled(n, &self);
         self
+    }
+
+    /// A gas in one uniform state on `domain`: the tube with the same state
+    /// on both sides, `n` particles at the centres of equal cells (masses
+    /// $\rho\,\Delta x$), no end time of its own (1). The scenes of gas at
+    /// rest, reflection and piston start from it.
+    pub fn uniform(state: Primitive<f64>, gamma: f64, domain: (f64, f64), n: usize) -> Self {
+        let mid = 0.5 * (domain.0 + domain.1);
+        Self::new("uniform", state, state, gamma, domain, mid, 1.0).with_layout(Layout::Uniform { n })
     }
 
     /// With this $\eta$.

@@ -169,3 +169,55 @@ pub fn first_rise_through(profile: &[(f64, Primitive<f64>)], level: f64, from: f
         .find(|w| w[0].0 >= from && w[0].1.rho < level && w[1].1.rho >= level)
         .map(|w| w[0].0 + (level - w[0].1.rho) / (w[1].1.rho - w[0].1.rho) * (w[1].0 - w[0].0))
 }
+
+/// The mean absolute errors of $\rho$, $u$, $p$ over the particles of
+/// `profile` inside `region` (ends included) against `exact`, and how many
+/// particles that is (the errors are zero when there are none).
+pub fn l1_errors_in(
+    profile: &[(f64, Primitive<f64>)],
+    region: (f64, f64),
+    exact: impl Fn(f64) -> Primitive<f64>,
+) -> ([f64; 3], usize) {
+    let mut acc = [0.0; 3];
+    let mut n = 0;
+    for (x, s) in profile.iter().filter(|(x, _)| *x >= region.0 && *x <= region.1) {
+        let e = exact(*x);
+        acc[0] += (s.rho - e.rho).abs();
+        acc[1] += (s.u - e.u).abs();
+        acc[2] += (s.p - e.p).abs();
+        n += 1;
+    }
+    (acc.map(|a| a / n.max(1) as f64), n)
+}
+
+/// Every position inside `region` where the density of `profile` (sorted by
+/// position) crosses `level`, interpolated linearly between particles.
+pub fn density_crossings(profile: &[(f64, Primitive<f64>)], level: f64, region: (f64, f64)) -> Vec<f64> {
+    profile
+        .windows(2)
+        .filter(|w| w[0].0 >= region.0 && w[1].0 <= region.1)
+        .filter(|w| (w[0].1.rho - level) * (w[1].1.rho - level) < 0.0)
+        .map(|w| w[0].0 + (level - w[0].1.rho) / (w[1].1.rho - w[0].1.rho) * (w[1].0 - w[0].0))
+        .collect()
+}
+
+/// The mean state of the particles of `profile` inside `region`, `None` if there are none.
+pub fn mean_state_in(profile: &[(f64, Primitive<f64>)], region: (f64, f64)) -> Option<Primitive<f64>> {
+    let inside = profile.iter().filter(|(x, _)| *x >= region.0 && *x <= region.1).map(|(_, s)| s);
+    let (sum, k) = inside.fold(([0.0; 3], 0usize), |(a, k), s| ([a[0] + s.rho, a[1] + s.u, a[2] + s.p], k + 1));
+    (k > 0).then(|| Primitive::new(sum[0] / k as f64, sum[1] / k as f64, sum[2] / k as f64))
+}
+
+/// The density of `profile` (sorted by position) at `x`, interpolated
+/// linearly between particles and held constant beyond the ends.
+pub fn density_at(profile: &[(f64, Primitive<f64>)], x: f64) -> f64 {
+    let k = profile.partition_point(|p| p.0 < x);
+    if k == 0 {
+        return profile.first().map_or(f64::NAN, |p| p.1.rho);
+    }
+    if k == profile.len() {
+        return profile[k - 1].1.rho;
+    }
+    let (a, b) = (&profile[k - 1], &profile[k]);
+    a.1.rho + (b.1.rho - a.1.rho) * (x - a.0) / (b.0 - a.0)
+}

@@ -52,6 +52,27 @@ impl LimiterChoice {
     pub fn parse(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|l| l.name() == s)
     }
+
+    /// Runs `visitor` with the limiter this choice names: the one place where
+    /// a run-time choice becomes a static limiter type (so the scheme built
+    /// from it is still statically dispatched).
+    pub fn visit<V: LimiterVisitor>(self, visitor: V) -> V::Output {
+        match self {
+            LimiterChoice::None => visitor.visit(NoLimiter),
+            LimiterChoice::Minmod => visitor.visit(Minmod),
+            LimiterChoice::Weno5 => visitor.visit(Weno5Minmod),
+            LimiterChoice::Weno5Ad => visitor.visit(AntiDiffusiveWeno),
+        }
+    }
+}
+
+/// Code generic over the limiter type, run by [`LimiterChoice::visit`] with
+/// the limiter a choice names (a closure cannot be generic, a trait method can).
+pub trait LimiterVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Runs with `limiter`.
+    fn visit<L: Limiter<1>>(self, limiter: L) -> Self::Output;
 }
 
 /// A scheme: conventional SPH with or without artificial viscosity, or contact SPH with a limiter.
@@ -310,17 +331,25 @@ pub fn simulate(
                 }
                 go(s, sys, boundary, t_end, dt, exec, progress)
             }
-            Variant::Contact(LimiterChoice::None) => {
-                go(contact(kernel, NoLimiter, cfg)?, sys, boundary, t_end, dt, exec, progress)
-            }
-            Variant::Contact(LimiterChoice::Minmod) => {
-                go(contact(kernel, Minmod, cfg)?, sys, boundary, t_end, dt, exec, progress)
-            }
-            Variant::Contact(LimiterChoice::Weno5) => {
-                go(contact(kernel, Weno5Minmod, cfg)?, sys, boundary, t_end, dt, exec, progress)
-            }
-            Variant::Contact(LimiterChoice::Weno5Ad) => {
-                go(contact(kernel, AntiDiffusiveWeno, cfg)?, sys, boundary, t_end, dt, exec, progress)
+            Variant::Contact(l) => {
+                struct Run<'a, K> {
+                    kernel: K,
+                    sys: ParticleSystem<1, f64>,
+                    boundary: AnyBoundary<f64>,
+                    t_end: f64,
+                    dt: TimeStep<f64>,
+                    cfg: &'a RunConfig,
+                    progress: &'a mut dyn FnMut(&StepInfo),
+                }
+                impl<K: Kernel<1>> LimiterVisitor for Run<'_, K> {
+                    type Output = Result<RunOutcome, Error>;
+                    fn visit<L: Limiter<1>>(self, limiter: L) -> Self::Output {
+                        let exec = (self.cfg.execution, self.cfg.max_steps);
+                        let scheme = contact(self.kernel, limiter, self.cfg)?;
+                        go(scheme, self.sys, self.boundary, self.t_end, self.dt, exec, self.progress)
+                    }
+                }
+                l.visit(Run { kernel, sys, boundary, t_end, dt, cfg, progress })
             }
         }
     }

@@ -9,18 +9,18 @@
 use crate::common::{rate, run};
 use contact_sph::boundary::{AnyBoundary, DummyParticles, Periodic, ReflectingWall, Wall};
 use contact_sph::gas::{IdealGas, Primitive};
-use contact_sph::integrator::{Integrator, TimeStep};
+use contact_sph::integrator::{Integrator, StepInfo, TimeStep};
 use contact_sph::riemann::{ExactRiemannSolver, RiemannSampler, RiemannSolution, Wave};
 use contact_sph::scene::reference::GridSolution;
 use contact_sph::scene::{
-    AcousticWave, BoundaryChoice, DEFAULT_CFL, Layout, LimiterChoice, PiecewiseScene, RunConfig, ShockTube, Variant,
-    cases, highest_peak_in, l1_density_against, profile, simulate,
+    AcousticWave, BoundaryChoice, DEFAULT_CFL, Layout, LimiterChoice, LimiterVisitor, PiecewiseScene, RunConfig,
+    ShockTube, Variant, cases, density_at, density_crossings, highest_peak_in, l1_density_against, l1_errors_in,
+    mean_state_in, profile, simulate,
 };
 use contact_sph::{
-    AntiDiffusiveWeno, BoundaryHandler, ConfigError, ContactSph, Error, Minmod, NoLimiter, ParticleSystem,
-    Reconstruction, Scheme, SmoothingLength, StepError, Weno5Minmod,
+    BoundaryHandler, ConfigError, ContactSph, Error, Limiter, NoLimiter, ParticleSystem, Reconstruction,
+    SmoothingLength, StepError,
 };
-use nalgebra::Vector1;
 use std::sync::OnceLock;
 
 const GAMMA: f64 = 1.4;
@@ -29,69 +29,43 @@ type Profile = Vec<(f64, Primitive<f64>)>;
 
 /// `n` particles at the centres of equal cells of `[a, b]`, all in state `s`,
 /// with masses $\rho \Delta x$ and adaptive $h = \eta\, m/\rho$.
-fn column(n: usize, (a, b): (f64, f64), s: Primitive<f64>, eta: f64) -> ParticleSystem<1> {
-    let dx = (b - a) / n as f64;
-    ParticleSystem::<1>::builder(IdealGas::new(GAMMA).unwrap())
-        .positions((0..n).map(|k| Vector1::new(a + (k as f64 + 0.5) * dx)).collect())
-        .velocities(vec![Vector1::new(s.u); n])
-        .masses(vec![s.rho * dx; n])
-        .densities(vec![s.rho; n])
-        .pressures(vec![s.p; n])
-        .smoothing_lengths(vec![eta * dx; n])
-        .smoothing_rule(SmoothingLength::Adaptive { eta })
-        .build()
-        .unwrap()
+fn column(n: usize, domain: (f64, f64), s: Primitive<f64>, eta: f64) -> ParticleSystem<1> {
+    ShockTube::uniform(s, GAMMA, domain, n).with_h_factor(eta).build(SmoothingLength::Adaptive { eta }).unwrap()
 }
 
 fn contact(l: LimiterChoice) -> RunConfig {
     RunConfig { variant: Variant::Contact(l), ..RunConfig::default() }
 }
 
-/// Runs `steps` steps of `scheme` with `boundary` (CFL step), calling `watch`
-/// after each.
-fn steps_with<S: Scheme<1>, B: BoundaryHandler<1>>(
-    scheme: S,
-    boundary: B,
-    sys: &mut ParticleSystem<1>,
-    steps: usize,
-    watch: &mut dyn FnMut(&ParticleSystem<1>),
-) -> Result<(), Error> {
-    let mut integ = Integrator::new(scheme, boundary, TimeStep::Cfl(DEFAULT_CFL), sys)?;
-    watch(sys);
-    for _ in 0..steps {
-        integ.step(sys)?;
-        watch(sys);
-    }
-    Ok(())
-}
-
-/// [`steps_with`] for contact SPH (the crate's defaults) with limiter `l`.
+/// `steps` steps of contact SPH (the crate's defaults) with limiter `l` and
+/// `boundary` (CFL step), calling `watch` before the first and after each.
 fn contact_steps<B: BoundaryHandler<1>>(
     l: LimiterChoice,
     boundary: B,
     sys: &mut ParticleSystem<1>,
-    steps: usize,
+    steps: u64,
     watch: &mut dyn FnMut(&ParticleSystem<1>),
 ) -> Result<(), Error> {
-    match l {
-        LimiterChoice::None => {
-            steps_with(ContactSph::<1, f64, _>::with_limiter(NoLimiter), boundary, sys, steps, watch)
-        }
-        LimiterChoice::Minmod => steps_with(ContactSph::<1, f64, _>::with_limiter(Minmod), boundary, sys, steps, watch),
-        LimiterChoice::Weno5 => {
-            steps_with(ContactSph::<1, f64, _>::with_limiter(Weno5Minmod), boundary, sys, steps, watch)
-        }
-        LimiterChoice::Weno5Ad => {
-            steps_with(ContactSph::<1, f64, _>::with_limiter(AntiDiffusiveWeno), boundary, sys, steps, watch)
+    struct Steps<'a, B>(B, &'a mut ParticleSystem<1>, u64, &'a mut dyn FnMut(&ParticleSystem<1>));
+    impl<B: BoundaryHandler<1>> LimiterVisitor for Steps<'_, B> {
+        type Output = Result<(), Error>;
+        fn visit<L: Limiter<1>>(self, l: L) -> Self::Output {
+            let Steps(b, sys, steps, watch) = self;
+            let mut integ =
+                Integrator::new(ContactSph::<1, f64, _>::with_limiter(l), b, TimeStep::Cfl(DEFAULT_CFL), sys)?;
+            watch(sys);
+            integ.run_steps(sys, steps, &mut |s: &ParticleSystem<1>, _: &StepInfo| watch(s))?;
+            Ok(())
         }
     }
+    l.visit(Steps(boundary, sys, steps, watch))
 }
 
 // ---------------------------------------------------------------------------
 // Gas at rest between walls.
 
 const REST_N: usize = 200;
-const REST_STEPS: usize = 10_000;
+const REST_STEPS: u64 = 10_000;
 
 /// Uniform gas at rest, $(\rho, u, p) = (1, 0, 1)$, 200 particles on [0, 1],
 /// 10,000 steps: the largest $|u|/c$ over the whole run and at its end, and the largest
@@ -211,43 +185,6 @@ fn shock_speed(w: Wave<f64>) -> f64 {
     }
 }
 
-/// Mean absolute errors of $\rho$, $u$, $p$ over the particles in `region`,
-/// and their number.
-fn l1_errors(prof: &Profile, region: (f64, f64), exact: impl Fn(f64) -> Primitive<f64>) -> ([f64; 3], usize) {
-    let mut acc = [0.0; 3];
-    let mut n = 0;
-    for (x, s) in prof.iter().filter(|(x, _)| *x >= region.0 && *x <= region.1) {
-        let e = exact(*x);
-        acc[0] += (s.rho - e.rho).abs();
-        acc[1] += (s.u - e.u).abs();
-        acc[2] += (s.p - e.p).abs();
-        n += 1;
-    }
-    (acc.map(|a| a / n.max(1) as f64), n)
-}
-
-/// Every position in `region` where the density crosses `level`, linearly interpolated.
-fn crossings(prof: &Profile, level: f64, region: (f64, f64)) -> Vec<f64> {
-    prof.windows(2)
-        .filter(|w| w[0].0 >= region.0 && w[1].0 <= region.1)
-        .filter(|w| (w[0].1.rho - level) * (w[1].1.rho - level) < 0.0)
-        .map(|w| w[0].0 + (level - w[0].1.rho) / (w[1].1.rho - w[0].1.rho) * (w[1].0 - w[0].0))
-        .collect()
-}
-
-/// Mean state of the particles in `region`.
-fn mean_state(prof: &Profile, region: (f64, f64)) -> Primitive<f64> {
-    let inside: Vec<&Primitive<f64>> =
-        prof.iter().filter(|(x, _)| *x >= region.0 && *x <= region.1).map(|(_, s)| s).collect();
-    let k = inside.len() as f64;
-    assert!(k > 0.0, "no particle in {region:?}");
-    Primitive::new(
-        inside.iter().map(|s| s.rho).sum::<f64>() / k,
-        inside.iter().map(|s| s.u).sum::<f64>() / k,
-        inside.iter().map(|s| s.p).sum::<f64>() / k,
-    )
-}
-
 /// The L1 errors of a run against the two-shock solution `sol` over `n`
 /// particles around one shock and its plateau.
 ///
@@ -289,8 +226,8 @@ fn reflection_from_a_wall_at_rest_matches_the_mirror_riemann_problem() {
         let out = simulate(sys, AnyBoundary::Wall(walls), WALL_T, TimeStep::Cfl(DEFAULT_CFL), &contact(l), &mut |_| {})
             .unwrap_or_else(|e| panic!("{}: {e}", l.name()));
         let prof = profile(&out.system);
-        let (e, n) = l1_errors(&prof, region, |x| sol.sample((x - x_wall) / WALL_T));
-        let xs = crossings(&prof, level, region);
+        let (e, n) = l1_errors_in(&prof, region, |x| sol.sample((x - x_wall) / WALL_T));
+        let xs = density_crossings(&prof, level, region);
         eprintln!(
             "reflection {}: L1 rho {:.3e} u {:.3e} p {:.3e} over {n}, shock {xs:?} (exact {x_shock:.5})",
             l.name(),
@@ -331,9 +268,9 @@ fn piston_drives_the_exact_shock() {
         assert!(prof[0].0 > x_piston, "{}: a particle is behind the piston", l.name());
         // The plateau: 0.02 (8 spacings of the undisturbed gas, 17 of the
         // compressed) clear of the piston's wall-heating layer and of the shock.
-        let plateau = mean_state(&prof, (x_piston + 0.02, x_shock - 0.02));
-        let xs = crossings(&prof, level, (x_piston, x_shock + 0.05));
-        let (e, n) = l1_errors(&prof, (x_piston, x_shock + 0.05), |x| sol.sample(x / WALL_T));
+        let plateau = mean_state_in(&prof, (x_piston + 0.02, x_shock - 0.02)).expect("particles on the plateau");
+        let xs = density_crossings(&prof, level, (x_piston, x_shock + 0.05));
+        let (e, n) = l1_errors_in(&prof, (x_piston, x_shock + 0.05), |x| sol.sample(x / WALL_T));
         eprintln!(
             "piston {}: plateau rho {:.5} u {:.6} p {:.5} (exact {:.5} {vp} {:.5}), shock {xs:?} (exact {x_shock:.5}), L1 {:.3e} {:.3e} {:.3e} over {n}",
             l.name(),
@@ -395,19 +332,6 @@ fn wc400() -> &'static Profile {
 fn wc_grid() -> &'static GridSolution {
     static G: OnceLock<GridSolution> = OnceLock::new();
     G.get_or_init(|| PiecewiseScene::woodward_colella().grid_reference(2000).unwrap())
-}
-
-/// Linear interpolation of a particle profile's density (sorted by x).
-fn density_at(prof: &Profile, x: f64) -> f64 {
-    let k = prof.partition_point(|p| p.0 < x);
-    if k == 0 {
-        return prof[0].1.rho;
-    }
-    if k == prof.len() {
-        return prof[k - 1].1.rho;
-    }
-    let (a, b) = (&prof[k - 1], &prof[k]);
-    a.1.rho + (b.1.rho - a.1.rho) * (x - a.0) / (b.0 - a.0)
 }
 
 #[test]

@@ -26,7 +26,8 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use contact_sph::boundary::{AnyBoundary, BoundaryHandler, DummyParticles, Periodic};
 use contact_sph::riemann::Side;
 use contact_sph::scene::{
-    BoundaryChoice, Layout, LimiterChoice, QuietGas, RunConfig, RunReport, ShockTube, StepChoice, Variant, cases,
+    BoundaryChoice, Layout, LimiterChoice, LimiterVisitor, QuietGas, RunConfig, RunReport, ShockTube, StepChoice,
+    Variant, cases,
 };
 use contact_sph::testing;
 use contact_sph::testing::Problem;
@@ -59,12 +60,14 @@ fn run_contact<B: BoundaryHandler<1>>(
     dt: TimeStep,
     steps: usize,
 ) -> Outcome {
-    match limiter {
-        LimiterChoice::None => run_steps(ContactSph::with_limiter(NoLimiter), boundary, sys, dt, steps),
-        LimiterChoice::Minmod => run_steps(ContactSph::with_limiter(Minmod), boundary, sys, dt, steps),
-        LimiterChoice::Weno5 => run_steps(ContactSph::with_limiter(Weno5Minmod), boundary, sys, dt, steps),
-        LimiterChoice::Weno5Ad => run_steps(ContactSph::with_limiter(AntiDiffusiveWeno), boundary, sys, dt, steps),
+    struct Run<B>(B, ParticleSystem<1>, TimeStep, usize);
+    impl<B: BoundaryHandler<1>> LimiterVisitor for Run<B> {
+        type Output = Outcome;
+        fn visit<L: Limiter<1>>(self, l: L) -> Outcome {
+            run_steps(ContactSph::with_limiter(l), self.0, self.1, self.2, self.3)
+        }
     }
+    limiter.visit(Run(boundary, sys, dt, steps))
 }
 
 /// A short name of an error's kind, for tallies.
@@ -444,12 +447,14 @@ fn quiet_run(limiter: LimiterChoice, energy: EnergyVariable, steps: usize) -> Re
         Ok(Quiet { rms_start, rms_end, rms_max, energy_drift, steps, time: integ.time() })
     }
     assert!(Weights::<f64>::default().is_conservative());
-    match limiter {
-        LimiterChoice::None => go(ContactSph::with_limiter(NoLimiter), energy, steps),
-        LimiterChoice::Minmod => go(ContactSph::with_limiter(Minmod), energy, steps),
-        LimiterChoice::Weno5 => go(ContactSph::with_limiter(Weno5Minmod), energy, steps),
-        LimiterChoice::Weno5Ad => go(ContactSph::with_limiter(AntiDiffusiveWeno), energy, steps),
+    struct Quietly(EnergyVariable, usize);
+    impl LimiterVisitor for Quietly {
+        type Output = Result<Quiet, Error>;
+        fn visit<L: Limiter<1>>(self, l: L) -> Self::Output {
+            go(ContactSph::with_limiter(l), self.0, self.1)
+        }
     }
+    limiter.visit(Quietly(energy, steps))
 }
 
 /// The energy budget with `EnergyVariable::Total`: the update is conservative
@@ -798,12 +803,16 @@ fn fuzz_pipeline(input: &FuzzInput) -> Result<(), TestCaseError> {
             input,
             sys,
         ),
-        FuzzScheme::Contact(l) => match l {
-            LimiterChoice::None => fuzz_steps(ContactSph::with_limiter(NoLimiter), input, sys),
-            LimiterChoice::Minmod => fuzz_steps(ContactSph::with_limiter(Minmod), input, sys),
-            LimiterChoice::Weno5 => fuzz_steps(ContactSph::with_limiter(Weno5Minmod), input, sys),
-            LimiterChoice::Weno5Ad => fuzz_steps(ContactSph::with_limiter(AntiDiffusiveWeno), input, sys),
-        },
+        FuzzScheme::Contact(l) => {
+            struct Fuzz<'a>(&'a FuzzInput, ParticleSystem<1>);
+            impl LimiterVisitor for Fuzz<'_> {
+                type Output = Result<(), TestCaseError>;
+                fn visit<L: Limiter<1>>(self, l: L) -> Self::Output {
+                    fuzz_steps(ContactSph::with_limiter(l), self.0, self.1)
+                }
+            }
+            l.visit(Fuzz(input, sys))
+        }
     }
 }
 
