@@ -15,6 +15,7 @@
 //! - `--kernel quintic|cubic`, `--h-factor ETA` ($h = \eta\, m/\rho$), `--h fixed|adaptive`
 //! - `--density summation|continuity`
 //! - `--dt DT`, `--cfl C`, or `--dt paper` (the paper's step where it gives one)
+//! - `--method leapfrog|ssp-rk2`: the time-stepping method (default leapfrog)
 //! - `--paper`: the paper's $h_0$ and time step where it gives them
 //! - `--boundary none|dummy|wall|periodic`
 //! - `--threads` (all cores, with the `rayon` feature)

@@ -21,7 +21,7 @@
 //! particles (structure of arrays, generic over dimension `D` and scalar
 //! `T`), a [`Scheme`] ([`ContactSph`] or the conventional [`StandardSph`])
 //! turns them into time derivatives, and the [`Integrator`] owns time
-//! (SSP-RK2). [`scene`] holds the paper's test cases and the comparison with
+//! (kick-drift-kick leapfrog, one evaluation per step, or SSP-RK2). [`scene`] holds the paper's test cases and the comparison with
 //! exact solutions.
 //!
 //! # A first shock tube
@@ -132,7 +132,7 @@ pub struct ReadmeDoctests;
 pub use boundary::{BoundaryHandler, NoBoundary};
 pub use error::{ConfigError, Error, Quantity, StepError};
 pub use gas::{IdealGas, Primitive};
-pub use integrator::{EnergyVariable, Integrator, Observer, RunStats, StepInfo, TimeStep};
+pub use integrator::{EnergyVariable, Integrator, Method, Observer, RunStats, StepInfo, TimeStep};
 pub use kernel::{CubicSpline, Kernel, Quintic};
 pub use limiter::{AntiDiffusiveWeno, Limiter, Minmod, NoLimiter, Weno5Minmod};
 pub use parallel::Execution;

@@ -5,7 +5,7 @@ use contact_sph::gas::Primitive;
 use contact_sph::scene::{
     BoundaryChoice, KernelChoice, LimiterChoice, RunConfig, RunReport, ShockTube, StepChoice, Variant, cases,
 };
-use contact_sph::{DensityMode, Execution, Reconstruction, Weights};
+use contact_sph::{DensityMode, Execution, Method, Reconstruction, Weights};
 
 /// What the flags asked for.
 pub struct Options {
@@ -120,6 +120,13 @@ pub fn parse_with(args: &[String], allowed_extra: &[&str]) -> Result<Options, St
                 }
             }
             "--cfl" => config.time_step = StepChoice::Cfl(number(flag, value)?),
+            "--method" => {
+                config.method = match value.as_str() {
+                    "leapfrog" => Method::Leapfrog,
+                    "ssp-rk2" => Method::SspRk2,
+                    _ => return Err(format!("--method: unknown `{value}` (leapfrog|ssp-rk2)")),
+                }
+            }
             "--boundary" => {
                 config.boundary = match value.as_str() {
                     "none" => BoundaryChoice::None,

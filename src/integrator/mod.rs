@@ -1,21 +1,40 @@
 //! Time stepping: the integrator owns time.
 //!
 //! [`Integrator`] advances a [`ParticleSystem`] with any [`Scheme`] and
-//! [`BoundaryHandler`] by the second-order strong-stability-preserving
-//! Runge-Kutta method (SSP-RK2, Heun's method in Shu-Osher form):
-//! $$y^{(1)} = y^n + \Delta t\, L(y^n), \qquad
+//! [`BoundaryHandler`] by one of two second-order methods ([`Method`]):
+//! - **leapfrog** (kick-drift-kick with a predicted velocity, the default):
+//!   one evaluation of the right-hand side $L$ per step. With $a^n = L(y^n)$
+//!   kept from the end of the previous step,
+//!   $$v^{n+1/2} = v^n + \tfrac{\Delta t}{2} a^n,\quad
+//!   x^{n+1} = x^n + \Delta t\, v^{n+1/2},\quad
+//!   a^{n+1} = L(x^{n+1}, v^n + \Delta t\, a^n),\quad
+//!   v^{n+1} = v^{n+1/2} + \tfrac{\Delta t}{2} a^{n+1},$$
+//!   and the energy (and the density, with [`DensityMode::Continuity`])
+//!   kicked like $v$. The rates at the end of a step are the next step's
+//!   first kick, so a step costs one neighbour search, one density pass and
+//!   one set of pair solves.
+//! - **SSP-RK2** (Heun's method in Shu-Osher form), two evaluations per step:
+//!   $$y^{(1)} = y^n + \Delta t\, L(y^n), \qquad
 //!   y^{n+1} = \tfrac12 y^n + \tfrac12 \left(y^{(1)} + \Delta t\, L(y^{(1)})\right).$$
-//! Each stage is a forward-Euler step, and the result a convex combination of
-//! them, so whatever bound forward Euler keeps under a CFL limit (positivity,
-//! no new extrema) the method keeps too; plain forward Euler with
-//! reconstructed states is not TVD and overshoots. It is the cheapest
-//! second-order method with that property: two evaluations per step.
+//!   Each stage is a forward-Euler step and the result a convex combination
+//!   of them, so whatever bound forward Euler keeps under a CFL limit
+//!   (positivity, no new extrema) the method keeps too.
+//!
+//! Leapfrog is not strong-stability-preserving, but the Riemann solver's
+//! dissipation keeps it stable: on the paper's scenes its density errors are
+//! within 3 % of SSP-RK2's at the same Courant number (mostly below them),
+//! every random stress tube finishes, and its largest stable Courant number
+//! is at least as large (`docs/validation.md`, `docs/performance.md`), at
+//! half the cost per step. Both are second order in time (measured: 2.0 on a
+//! sound wave with fixed $h$; adaptive $h$ lags one evaluation behind the
+//! density, a first-order error of its own at the $10^{-7}$ level there).
 //!
 //! The state advanced is positions, velocities, densities (with
 //! [`DensityMode::Continuity`]) and an energy variable: the specific internal
 //! energy by default, or the specific total energy, which makes the update of
 //! $\sum_i m_i (e_i + |v_i|^2/2)$ exactly conservative whenever the scheme's
-//! rates are ([`EnergyVariable`] weighs the two).
+//! rates are ([`EnergyVariable`] weighs the two); the total momentum is
+//! conserved exactly by both methods whenever the rates conserve it.
 //!
 //! # One evaluation
 //! The passes of the method, in order:
@@ -25,9 +44,11 @@
 //! 4. boundary: ghost states;
 //! 5. the scheme's rates (its own reconstruction and pair fluxes).
 //!
-//! The passes for the next step's first stage are done at the end of each
-//! step, so that the system is fully consistent (summed densities, ghosts)
-//! whenever an observer sees it, at no extra cost.
+//! Whenever an observer sees the system between steps it is consistent:
+//! summed densities, pressures and ghosts belong to the positions and
+//! energies it holds. The integrator assumes that it alone changes the
+//! system between steps; after changing it by hand, call
+//! [`Integrator::refresh`].
 
 use crate::boundary::{BoundaryHandler, NoBoundary};
 use crate::error::{ConfigError, Quantity, StepError};
@@ -104,6 +125,17 @@ impl EnergyVariable {
     }
 }
 
+/// The time-stepping method of an [`Integrator`] (see the [module docs](self)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Kick-drift-kick leapfrog with a predicted velocity: one evaluation per step.
+    #[default]
+    Leapfrog,
+    /// The strong-stability-preserving Runge-Kutta method of order 2: two
+    /// evaluations per step, each stage a forward-Euler step.
+    SspRk2,
+}
+
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepInfo {
@@ -113,7 +145,7 @@ pub struct StepInfo {
     pub time: f64,
     /// The step's $\Delta t$.
     pub dt: f64,
-    /// Interacting pairs at the step's first stage.
+    /// Interacting pairs at the evaluation that set the step's size.
     pub pairs: usize,
 }
 
@@ -151,10 +183,14 @@ pub struct Integrator<const D: usize, S, B = NoBoundary, T: Real = f64> {
     time_step: TimeStep<T>,
     exec: Execution,
     energy: EnergyVariable,
+    method: Method,
     step_limit: u64,
     time: f64,
     stats: RunStats,
+    /// Passes 1 to 4 are done for the current state.
     fresh: bool,
+    /// `rates` (and `energy_rate`) are the current state's, for leapfrog's first kick.
+    rates_fresh: bool,
     nbrs: Neighbours<T>,
     rates: Vec<Rates<D, T>>,
     x0: Vec<SVector<T, D>>,
@@ -162,6 +198,7 @@ pub struct Integrator<const D: usize, S, B = NoBoundary, T: Real = f64> {
     rho0: Vec<T>,
     energy0: Vec<T>,
     energy1: Vec<T>,
+    energy_rate: Vec<T>,
     density_loop: PairLoop<T>,
     rho_sum: Vec<T>,
 }
@@ -192,10 +229,12 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             time_step,
             exec: Execution::Serial,
             energy: EnergyVariable::default(),
+            method: Method::default(),
             step_limit: u64::MAX,
             time: 0.0,
             stats: RunStats::default(),
             fresh: false,
+            rates_fresh: false,
             nbrs: Neighbours::new(),
             rates: Vec::new(),
             x0: Vec::new(),
@@ -203,6 +242,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             rho0: Vec::new(),
             energy0: Vec::new(),
             energy1: Vec::new(),
+            energy_rate: Vec::new(),
             density_loop: PairLoop::default(),
             rho_sum: Vec::new(),
         };
@@ -247,6 +287,27 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     pub fn with_energy(mut self, energy: EnergyVariable) -> Self {
         self.energy = energy;
         self
+    }
+
+    /// Chooses the time-stepping method (see [`Method`]).
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// The time-stepping method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Forgets what the integrator keeps between steps (the neighbour
+    /// pairs, summed densities, ghosts and leapfrog's rates), so that the
+    /// next step starts from the system as it is. Call it after changing the
+    /// system by hand between steps (a state set with
+    /// [`ParticleSystem::set_state`], moved particles).
+    pub fn refresh(&mut self) {
+        self.fresh = false;
+        self.rates_fresh = false;
     }
 
     /// Stops [`run_until`](Integrator::run_until) with
@@ -339,16 +400,99 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         Ok(dt)
     }
 
-    /// One SSP-RK2 step, at most `max_dt` long.
+    /// One step of the configured method, at most `max_dt` long.
     pub fn step_at_most(&mut self, sys: &mut ParticleSystem<D, T>, max_dt: f64) -> Result<StepInfo, StepError> {
         let t = self.time;
         if !self.fresh {
+            self.rates_fresh = false;
             self.prepare(sys, t)?;
         }
+        if !self.rates_fresh {
+            self.evaluate(sys, t)?;
+            self.fill_energy_rate(sys);
+        }
         self.fresh = false;
-        self.evaluate(sys, t)?;
+        self.rates_fresh = false;
         let pairs = self.nbrs.pair_count();
         let dt = self.step_size(sys, max_dt)?;
+        match self.method {
+            Method::Leapfrog => self.leapfrog(sys, t, dt)?,
+            Method::SspRk2 => self.ssp_rk2(sys, t, dt)?,
+        }
+        self.time = t + to_f64(dt);
+        self.stats.steps += 1;
+        Ok(StepInfo { step: self.stats.steps, time: self.time, dt: to_f64(dt), pairs })
+    }
+
+    /// Leapfrog from the current state, whose rates are in `rates`.
+    fn leapfrog(&mut self, sys: &mut ParticleSystem<D, T>, t: f64, dt: T) -> Result<(), StepError> {
+        let n = sys.len();
+        let continuity = self.scheme.density() == DensityMode::Continuity;
+        let energy = self.energy;
+        let half_dt = lit::<T>(0.5) * dt;
+        // First kick to the half step (kept in v0, rho0, energy0), drift, and
+        // the predicted state at t + dt, at which the rates are evaluated.
+        self.v0.clear();
+        self.rho0.clear();
+        self.energy0.clear();
+        for i in 0..n {
+            let r = &self.rates[i];
+            let y = energy.value(sys.e[i], &sys.v[i]);
+            let dy = self.energy_rate[i];
+            self.energy0.push(y + half_dt * dy);
+            let v_half = sys.v[i] + r.dv * half_dt;
+            self.v0.push(v_half);
+            self.rho0.push(sys.rho[i] + r.drho * half_dt);
+            sys.x[i] += v_half * dt;
+            sys.v[i] += r.dv * dt;
+            if continuity {
+                sys.rho[i] += r.drho * dt;
+            }
+            sys.e[i] = energy.internal(y + dy * dt, &sys.v[i]);
+        }
+        self.check(sys, t)?;
+        self.finish_stage(sys, continuity);
+        if B::ACTIVE {
+            self.boundary.end_step(sys);
+        }
+        let t1 = t + to_f64(dt);
+        self.prepare(sys, t1)?;
+        self.evaluate(sys, t1)?;
+        self.fill_energy_rate(sys);
+
+        // Second kick from the half step with the new rates. Positions (hence
+        // neighbours and summed densities) stay; pressures and ghosts follow.
+        for i in 0..n {
+            let r = &self.rates[i];
+            sys.v[i] = self.v0[i] + r.dv * half_dt;
+            if continuity {
+                sys.rho[i] = self.rho0[i] + r.drho * half_dt;
+            }
+            sys.e[i] = energy.internal(self.energy0[i] + half_dt * self.energy_rate[i], &sys.v[i]);
+        }
+        self.check(sys, t1)?;
+        self.finish_stage(sys, continuity);
+        sys.update_pressures();
+        if B::ACTIVE {
+            self.boundary.update_states(sys, t1)?;
+        }
+        self.fresh = true;
+        self.rates_fresh = true;
+        Ok(())
+    }
+
+    /// The energy variable's rate of every fluid particle at the state the
+    /// rates were evaluated at (its velocities): kept so that both kicks of
+    /// a rate use the same one, which is what makes the total energy update
+    /// exactly conservative with [`EnergyVariable::Total`].
+    fn fill_energy_rate(&mut self, sys: &ParticleSystem<D, T>) {
+        let energy = self.energy;
+        self.energy_rate.clear();
+        self.energy_rate.extend(self.rates.iter().zip(&sys.v).map(|(r, v)| energy.rate(r, v)));
+    }
+
+    /// SSP-RK2 from the current state, whose rates are in `rates`.
+    fn ssp_rk2(&mut self, sys: &mut ParticleSystem<D, T>, t: f64, dt: T) -> Result<(), StepError> {
         let n = sys.len();
         let continuity = self.scheme.density() == DensityMode::Continuity;
         let half = lit::<T>(0.5);
@@ -397,14 +541,12 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         if B::ACTIVE {
             self.boundary.end_step(sys);
         }
-        self.time = t + to_f64(dt);
-        self.prepare(sys, self.time)?;
+        self.prepare(sys, t + to_f64(dt))?;
         self.fresh = true;
-        self.stats.steps += 1;
-        Ok(StepInfo { step: self.stats.steps, time: self.time, dt: to_f64(dt), pairs })
+        Ok(())
     }
 
-    /// One SSP-RK2 step of the configured size.
+    /// One step of the configured size.
     pub fn step(&mut self, sys: &mut ParticleSystem<D, T>) -> Result<StepInfo, StepError> {
         self.step_at_most(sys, f64::INFINITY)
     }

@@ -9,7 +9,7 @@ use super::compare::ErrorNorms;
 use super::{ShockTube, shock_position, total_variation};
 use crate::boundary::{AnyBoundary, DummyParticles, Periodic, ReflectingWall};
 use crate::error::{ConfigError, Error};
-use crate::integrator::{Integrator, StepInfo, TimeStep};
+use crate::integrator::{Integrator, Method, StepInfo, TimeStep};
 use crate::kernel::{CubicSpline, Kernel, Quintic};
 use crate::limiter::{AntiDiffusiveWeno, Limiter, Minmod, NoLimiter, Weno5Minmod};
 use crate::parallel::Execution;
@@ -198,6 +198,8 @@ pub struct RunConfig {
     pub sph_form: SphForm,
     /// The time step.
     pub time_step: StepChoice,
+    /// The time-stepping method.
+    pub method: Method,
     /// Smoothing lengths adaptive ($h = \eta m/\rho$) or fixed at their initial values.
     pub adaptive_h: bool,
     /// The boundary.
@@ -224,7 +226,7 @@ pub const DEFAULT_CFL: f64 = 0.8;
 
 impl Default for RunConfig {
     /// Contact SPH with limiter 3, quintic kernel, conservative weights, the
-    /// scheme's density default, CFL [`DEFAULT_CFL`], adaptive $h$, dummy particles.
+    /// scheme's density default, CFL [`DEFAULT_CFL`], leapfrog, adaptive $h$, dummy particles.
     fn default() -> Self {
         Self {
             variant: Variant::Contact(LimiterChoice::Weno5Ad),
@@ -235,6 +237,7 @@ impl Default for RunConfig {
             viscosity: ArtificialViscosity::default(),
             sph_form: SphForm::Variational,
             time_step: StepChoice::Cfl(DEFAULT_CFL),
+            method: Method::default(),
             adaptive_h: true,
             boundary: BoundaryChoice::Dummy,
             execution: Execution::Serial,
@@ -277,12 +280,13 @@ pub fn simulate(
         boundary: AnyBoundary<f64>,
         t_end: f64,
         dt: TimeStep<f64>,
-        (exec, max_steps): (Execution, Option<u64>),
+        (exec, max_steps, method): (Execution, Option<u64>, Method),
         progress: &mut dyn FnMut(&StepInfo),
     ) -> Result<RunOutcome, Error> {
         let name = scheme.name();
         let mut integ = Integrator::new(scheme, boundary, dt, &mut sys)?
             .with_execution(exec)
+            .with_method(method)
             .with_step_limit(max_steps.unwrap_or(u64::MAX));
         let initial = sys.clone();
         let start = Instant::now();
@@ -307,7 +311,7 @@ pub fn simulate(
         cfg: &RunConfig,
         progress: &mut dyn FnMut(&StepInfo),
     ) -> Result<RunOutcome, Error> {
-        let exec = (cfg.execution, cfg.max_steps);
+        let exec = (cfg.execution, cfg.max_steps, cfg.method);
         fn contact<K: Kernel<1>, L: Limiter<1>>(
             kernel: K,
             limiter: L,
@@ -344,7 +348,7 @@ pub fn simulate(
                 impl<K: Kernel<1>> LimiterVisitor for Run<'_, K> {
                     type Output = Result<RunOutcome, Error>;
                     fn visit<L: Limiter<1>>(self, limiter: L) -> Self::Output {
-                        let exec = (self.cfg.execution, self.cfg.max_steps);
+                        let exec = (self.cfg.execution, self.cfg.max_steps, self.cfg.method);
                         let scheme = contact(self.kernel, limiter, self.cfg)?;
                         go(scheme, self.sys, self.boundary, self.t_end, self.dt, exec, self.progress)
                     }

@@ -9,7 +9,7 @@
 use crate::common::{rate, run};
 use contact_sph::boundary::{AnyBoundary, DummyParticles, Periodic, ReflectingWall, Wall};
 use contact_sph::gas::{IdealGas, Primitive};
-use contact_sph::integrator::{Integrator, StepInfo, TimeStep};
+use contact_sph::integrator::{Integrator, Method, StepInfo, TimeStep};
 use contact_sph::riemann::{ExactRiemannSolver, RiemannSampler, RiemannSolution, Wave};
 use contact_sph::scene::reference::GridSolution;
 use contact_sph::scene::{
@@ -524,17 +524,23 @@ fn a_period_shorter_than_twice_the_reach_is_a_config_error() {
 fn a_particle_crossing_a_wall_is_a_step_error() {
     // Gas at u = +1 against a wall at x = 1; its last particle is half a
     // spacing from the wall. A fixed step of two spacings (Courant number 4
-    // on the sound speed alone) carries it past the wall in the first stage, before the
-    // pressure can stop it; the next ghost update finds it beyond the wall.
+    // on the sound speed alone) is too long for the wall's pressure to stop the
+    // gas: within two steps (SSP-RK2's first stage already; leapfrog's first
+    // kick turns the last particle back, its neighbour crosses in the second
+    // step) a particle is carried past the wall, and the next ghost update
+    // finds it beyond the wall.
     let n = 100;
     let dx = 1.0 / n as f64;
     let walls = || ReflectingWall::with_walls(None, Some(Wall::at_rest(1.0))).unwrap();
     let gas = || column(n, (0.0, 1.0), Primitive::new(1.0, 1.0, 1.0), 1.2);
     let scheme = || ContactSph::<1, f64, _>::with_limiter(NoLimiter);
-    let mut sys = gas();
-    let mut integ = Integrator::new(scheme(), walls(), TimeStep::Fixed(2.0 * dx), &mut sys).unwrap();
-    let r = integ.step(&mut sys);
-    assert!(matches!(r, Err(StepError::Boundary { .. })), "{r:?}");
+    for method in [Method::Leapfrog, Method::SspRk2] {
+        let mut sys = gas();
+        let mut integ =
+            Integrator::new(scheme(), walls(), TimeStep::Fixed(2.0 * dx), &mut sys).unwrap().with_method(method);
+        let r = integ.run_steps(&mut sys, 2, &mut ());
+        assert!(matches!(r, Err(StepError::Boundary { .. })), "{method:?}: {r:?}");
+    }
     // The control: with a CFL step the same gas is stopped by the wall.
     let mut sys = gas();
     let mut integ = Integrator::new(scheme(), walls(), TimeStep::Cfl(DEFAULT_CFL), &mut sys).unwrap();

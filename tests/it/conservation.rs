@@ -4,7 +4,8 @@
 //! with the conservative weights (lambda = 0, mu1 = 1) and the total-energy
 //! variable, momentum and energy change only by round-off. The budget is
 //! relative 1e-12 of the run's momentum and energy scales over the whole run
-//! (a few hundred steps of 1e-16 round-off each).
+//! (a few hundred steps of 1e-16 round-off each), with either time-stepping
+//! method.
 
 use contact_sph::scene::cases;
 use contact_sph::*;
@@ -29,11 +30,21 @@ fn totals(sys: &ParticleSystem<1>) -> Totals {
     }
 }
 
-/// Runs T42's states at 200 particles, free ends, to t = 0.1; returns the totals before and after.
+const METHODS: [Method; 2] = [Method::Leapfrog, Method::SspRk2];
+
+/// Runs T42's states at 200 particles, free ends, to t = 0.1 with the default
+/// method; returns the totals before and after.
 fn run<S: Scheme<1>>(scheme: S, energy: EnergyVariable) -> (Totals, Totals) {
+    run_with(scheme, energy, Method::default())
+}
+
+fn run_with<S: Scheme<1>>(scheme: S, energy: EnergyVariable, method: Method) -> (Totals, Totals) {
     let tube = cases::t42().with_particles(200).with_h_factor(1.5).with_t_end(0.1);
     let mut sys = tube.build::<f64>(SmoothingLength::Adaptive { eta: 1.5 }).unwrap();
-    let mut integ = Integrator::new(scheme, NoBoundary, TimeStep::Cfl(0.3), &mut sys).unwrap().with_energy(energy);
+    let mut integ = Integrator::new(scheme, NoBoundary, TimeStep::Cfl(0.3), &mut sys)
+        .unwrap()
+        .with_energy(energy)
+        .with_method(method);
     // After construction: with summation density the integrator replaces the
     // densities (and so the internal energies) at t = 0.
     let before = totals(&sys);
@@ -57,23 +68,31 @@ fn contact<L: Limiter<1>>(limiter: L, weights: Weights) -> ContactSph<1, f64, L>
 fn contact_sph_conserves_with_conservative_weights() {
     let w = Weights::conservative();
     assert!(w.is_conservative());
-    assert_conserved("contact/none", run(contact(NoLimiter, w), EnergyVariable::Total));
-    assert_conserved("contact/minmod", run(contact(Minmod, w), EnergyVariable::Total));
-    assert_conserved("contact/weno5", run(contact(Weno5Minmod, w), EnergyVariable::Total));
-    assert_conserved("contact/weno5-ad", run(contact(AntiDiffusiveWeno, w), EnergyVariable::Total));
+    let total = EnergyVariable::Total;
+    for m in METHODS {
+        assert_conserved(&format!("contact/none {m:?}"), run_with(contact(NoLimiter, w), total, m));
+        assert_conserved(&format!("contact/minmod {m:?}"), run_with(contact(Minmod, w), total, m));
+        assert_conserved(&format!("contact/weno5 {m:?}"), run_with(contact(Weno5Minmod, w), total, m));
+        assert_conserved(&format!("contact/weno5-ad {m:?}"), run_with(contact(AntiDiffusiveWeno, w), total, m));
+    }
 }
 
 #[test]
 fn contact_sph_conserves_with_continuity_density_too() {
-    let s = contact(Minmod, Weights::conservative()).with_density(DensityMode::Continuity);
-    assert_conserved("contact/minmod continuity", run(s, EnergyVariable::Total));
+    for m in METHODS {
+        let s = contact(Minmod, Weights::conservative()).with_density(DensityMode::Continuity);
+        assert_conserved(&format!("contact/minmod continuity {m:?}"), run_with(s, EnergyVariable::Total, m));
+    }
 }
 
 #[test]
 fn standard_sph_conserves_in_both_forms() {
     for form in [SphForm::Arithmetic, SphForm::Variational] {
-        let s = StandardSph::<1>::new(Quintic).with_form(form).with_viscosity(ArtificialViscosity::default()).unwrap();
-        assert_conserved(&format!("sph-av {form:?}"), run(s, EnergyVariable::Total));
+        for m in METHODS {
+            let s =
+                StandardSph::<1>::new(Quintic).with_form(form).with_viscosity(ArtificialViscosity::default()).unwrap();
+            assert_conserved(&format!("sph-av {form:?} {m:?}"), run_with(s, EnergyVariable::Total, m));
+        }
     }
 }
 

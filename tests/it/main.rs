@@ -7,6 +7,7 @@ mod boundary;
 mod common;
 mod conservation;
 mod contact;
+mod integrator;
 mod kernel;
 mod limiter;
 mod neighbours;
