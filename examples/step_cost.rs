@@ -3,7 +3,7 @@
 //! without threads, and what an unused stage costs (see docs/performance.md).
 //!
 //! ```text
-//! cargo run --release --example step_cost -- [--n 1200] [--h-factor 3] [--steps 100] [--repeat 5] [--threads]
+//! cargo run --release --example step_cost -- [--n 1200] [--h-factor 3] [--steps 100] [--repeat 5] [--threads] [--method ssp-rk2]
 //! cargo run --release --example step_cost -- --skip [--n 10000]
 //! cargo run --release --example step_cost -- --scaling [--h-factor 1.2]
 //! ```
@@ -13,9 +13,10 @@
 //! by default: a support of nine particle spacings, as the yardstick's
 //! $h = 3\Delta x$), dummy rows at both ends. Each figure is the best of
 //! `--repeat` runs of `--steps` steps: on a shared machine the noise only ever
-//! adds time, so the minimum is the stable statistic. A step is both
-//! Runge-Kutta stages, the neighbour search, density, reconstruction and
-//! integration.
+//! adds time, so the minimum is the stable statistic. A step is the default
+//! method's whole step (leapfrog: one neighbour search, density pass,
+//! reconstruction and set of Riemann solves, and both kicks); `--method
+//! ssp-rk2` times the two-stage method instead.
 //!
 //! - default: each contact variant, ns per interacting pair per step;
 //! - `--skip`: pairs that show a scene pays only for the stages it uses, run
@@ -33,6 +34,13 @@ use contact_sph::*;
 use nalgebra::SVector;
 use std::time::Instant;
 
+/// How a timed run is stepped.
+#[derive(Clone, Copy, Debug)]
+struct Setup {
+    exec: Execution,
+    method: Method,
+}
+
 /// A timed run: the integrator and the state it advances.
 struct Bench<S: Scheme<1>, B: BoundaryHandler<1>> {
     integ: Integrator<1, S, B>,
@@ -40,20 +48,21 @@ struct Bench<S: Scheme<1>, B: BoundaryHandler<1>> {
 }
 
 impl<S: Scheme<1>, B: BoundaryHandler<1>> Bench<S, B> {
-    fn new(scheme: S, boundary: impl FnOnce(&ShockTube) -> B, n: usize, eta: f64, exec: Execution) -> Self {
+    fn new(scheme: S, boundary: impl FnOnce(&ShockTube) -> B, n: usize, eta: f64, setup: Setup) -> Self {
         let tube = cases::t42().with_particles(n).with_h_factor(eta);
         let mut sys = tube.build::<f64>(SmoothingLength::Adaptive { eta }).expect("valid scene");
         let b = boundary(&tube);
         let mut integ = Integrator::new(scheme, b, TimeStep::Cfl(contact_sph::scene::DEFAULT_CFL), &mut sys)
             .expect("valid")
-            .with_execution(exec);
+            .with_execution(setup.exec)
+            .with_method(setup.method);
         for _ in 0..40 {
             integ.step(&mut sys).expect("step");
         }
         Self { integ, sys }
     }
 
-    /// Seconds per step of `steps` steps, and the interacting pairs per step.
+    /// Seconds per step of `steps` steps, and the interacting pairs (of one evaluation).
     fn time(&mut self, steps: usize) -> (f64, f64) {
         let start = self.integ.stats().pair_evaluations;
         let t = Instant::now();
@@ -61,7 +70,8 @@ impl<S: Scheme<1>, B: BoundaryHandler<1>> Bench<S, B> {
             self.integ.step(&mut self.sys).expect("step");
         }
         let el = t.elapsed().as_secs_f64();
-        let pairs = (self.integ.stats().pair_evaluations - start) as f64 / (2.0 * steps as f64);
+        let evaluations = (steps * self.integ.method().evaluations_per_step()) as f64;
+        let pairs = (self.integ.stats().pair_evaluations - start) as f64 / evaluations;
         (el / steps as f64, pairs)
     }
 }
@@ -128,11 +138,11 @@ fn alternate<S1: Scheme<1>, B1: BoundaryHandler<1>, S2: Scheme<1>, B2: BoundaryH
     (ta, tb)
 }
 
-fn skip(n: usize, eta: f64, steps: usize, repeat: usize) {
+fn skip(n: usize, eta: f64, steps: usize, repeat: usize, method: Method) {
     println!("N = {n}, eta = {eta}: ms per step, best of {repeat} x {steps} steps, pairs run alternately");
-    let serial = Execution::Serial;
-    let mut none = Bench::new(contact(NoLimiter), dummies, n, eta, serial);
-    let mut zero = Bench::new(contact(ZeroSlopes), dummies, n, eta, serial);
+    let setup = Setup { exec: Execution::Serial, method };
+    let mut none = Bench::new(contact(NoLimiter), dummies, n, eta, setup);
+    let mut zero = Bench::new(contact(ZeroSlopes), dummies, n, eta, setup);
     let (a, b) = alternate(&mut none, &mut zero, steps, repeat);
     println!(
         "no limiter (NoLimiter)        {:8.3}   zero slopes the long way {:8.3}   ratio {:.3}",
@@ -140,8 +150,8 @@ fn skip(n: usize, eta: f64, steps: usize, repeat: usize) {
         b * 1e3,
         b / a
     );
-    let mut free = Bench::new(contact(NoLimiter), |_| NoBoundary, n, eta, serial);
-    let mut inert = Bench::new(contact(NoLimiter), |_| Inert, n, eta, serial);
+    let mut free = Bench::new(contact(NoLimiter), |_| NoBoundary, n, eta, setup);
+    let mut inert = Bench::new(contact(NoLimiter), |_| Inert, n, eta, setup);
     let (a, b) = alternate(&mut free, &mut inert, steps, repeat);
     println!(
         "no boundary (NoBoundary)      {:8.3}   inert active stage       {:8.3}   ratio {:.3}",
@@ -149,8 +159,8 @@ fn skip(n: usize, eta: f64, steps: usize, repeat: usize) {
         b * 1e3,
         b / a
     );
-    let mut free = Bench::new(contact(NoLimiter), |_| NoBoundary, n, eta, serial);
-    let mut any = Bench::new(contact(NoLimiter), |_| AnyBoundary::<f64>::None, n, eta, serial);
+    let mut free = Bench::new(contact(NoLimiter), |_| NoBoundary, n, eta, setup);
+    let mut any = Bench::new(contact(NoLimiter), |_| AnyBoundary::<f64>::None, n, eta, setup);
     let (a, b) = alternate(&mut free, &mut any, steps, repeat);
     println!(
         "no boundary (NoBoundary)      {:8.3}   AnyBoundary::None        {:8.3}   ratio {:.3}",
@@ -160,13 +170,14 @@ fn skip(n: usize, eta: f64, steps: usize, repeat: usize) {
     );
 }
 
-fn scaling(eta: f64, repeat: usize) {
+fn scaling(eta: f64, repeat: usize, method: Method) {
+    let setup = Setup { exec: Execution::Serial, method };
     println!("eta = {eta}: ns per particle per step (best of {repeat}), serial");
     println!("{:>9} {:>8} {:>14} {:>14}", "N", "steps", "contact/none", "contact/weno5-ad");
     for n in [1_000usize, 10_000, 100_000, 1_000_000] {
         let steps = (2_000_000 / n).clamp(5, 200);
-        let mut a = Bench::new(contact(NoLimiter), dummies, n, eta, Execution::Serial);
-        let mut b = Bench::new(contact(AntiDiffusiveWeno), dummies, n, eta, Execution::Serial);
+        let mut a = Bench::new(contact(NoLimiter), dummies, n, eta, setup);
+        let mut b = Bench::new(contact(AntiDiffusiveWeno), dummies, n, eta, setup);
         let (ta, tb) = alternate(&mut a, &mut b, steps, repeat);
         println!("{n:>9} {steps:>8} {:>14.1} {:>14.1}", ta / n as f64 * 1e9, tb / n as f64 * 1e9);
     }
@@ -183,17 +194,34 @@ fn main() {
     };
     let has = |flag: &str| args.iter().any(|a| a == flag);
     let repeat = get("--repeat", 5.0) as usize;
+    let method = match args.iter().position(|a| a == "--method").and_then(|k| args.get(k + 1)).map(String::as_str) {
+        None | Some("leapfrog") => Method::Leapfrog,
+        Some("ssp-rk2") => Method::SspRk2,
+        Some(other) => {
+            eprintln!("--method: unknown `{other}` (leapfrog|ssp-rk2)");
+            std::process::exit(2)
+        }
+    };
     if has("--skip") {
-        return skip(get("--n", 10_000.0) as usize, get("--h-factor", 1.2), get("--steps", 20.0) as usize, repeat);
+        return skip(
+            get("--n", 10_000.0) as usize,
+            get("--h-factor", 1.2),
+            get("--steps", 20.0) as usize,
+            repeat,
+            method,
+        );
     }
     if has("--scaling") {
-        return scaling(get("--h-factor", 1.2), repeat);
+        return scaling(get("--h-factor", 1.2), repeat, method);
     }
     let (n, eta, steps) = (get("--n", 1200.0) as usize, get("--h-factor", 3.0), get("--steps", 100.0) as usize);
     let exec = if has("--threads") { Execution::Parallel } else { Execution::Serial };
-    println!("N = {n}, eta = {eta}, {exec:?}: ns per interacting pair per step (best of {repeat} x {steps} steps)");
-    fn row<L: Limiter<1>>(name: &str, l: L, n: usize, eta: f64, steps: usize, repeat: usize, exec: Execution) {
-        let mut b = Bench::new(contact(l), dummies, n, eta, exec);
+    let setup = Setup { exec, method };
+    println!(
+        "N = {n}, eta = {eta}, {exec:?}, {method:?}: ns per interacting pair per step (best of {repeat} x {steps} steps)"
+    );
+    fn row<L: Limiter<1>>(name: &str, l: L, n: usize, eta: f64, steps: usize, repeat: usize, setup: Setup) {
+        let mut b = Bench::new(contact(l), dummies, n, eta, setup);
         let (s, pairs) = best(&mut b, steps, repeat);
         println!(
             "{name:<18} {:>8.1} ns/pair   {:>9.3} ms/step   ({pairs:.0} pairs per step)",
@@ -201,8 +229,8 @@ fn main() {
             s * 1e3
         );
     }
-    row("contact/none", NoLimiter, n, eta, steps, repeat, exec);
-    row("contact/minmod", Minmod, n, eta, steps, repeat, exec);
-    row("contact/weno5", Weno5Minmod, n, eta, steps, repeat, exec);
-    row("contact/weno5-ad", AntiDiffusiveWeno, n, eta, steps, repeat, exec);
+    row("contact/none", NoLimiter, n, eta, steps, repeat, setup);
+    row("contact/minmod", Minmod, n, eta, steps, repeat, setup);
+    row("contact/weno5", Weno5Minmod, n, eta, steps, repeat, setup);
+    row("contact/weno5-ad", AntiDiffusiveWeno, n, eta, steps, repeat, setup);
 }

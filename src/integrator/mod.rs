@@ -136,6 +136,17 @@ pub enum Method {
     SspRk2,
 }
 
+impl Method {
+    /// Evaluations of the right-hand side (neighbour search, density pass,
+    /// pair solves) per step, in the steady state.
+    pub const fn evaluations_per_step(self) -> usize {
+        match self {
+            Method::Leapfrog => 1,
+            Method::SspRk2 => 2,
+        }
+    }
+}
+
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepInfo {
