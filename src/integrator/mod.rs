@@ -446,6 +446,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         self.v0.clear();
         self.rho0.clear();
         self.energy0.clear();
+        let mut all_physical = true;
         for i in 0..n {
             let r = &self.rates[i];
             let y = energy.value(sys.e[i], &sys.v[i]);
@@ -460,8 +461,9 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 sys.rho[i] += r.drho * dt;
             }
             sys.e[i] = energy.internal(y + dy * dt, &sys.v[i]);
+            all_physical &= physical(&sys.x[i], &sys.v[i], sys.rho[i], sys.e[i]);
         }
-        self.check(sys, t)?;
+        self.check_if(all_physical, sys, t)?;
         self.finish_stage(sys, continuity);
         if B::ACTIVE {
             self.boundary.end_step(sys);
@@ -473,6 +475,8 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
 
         // Second kick from the half step with the new rates. Positions (hence
         // neighbours and summed densities) stay; pressures and ghosts follow.
+        let gas = *sys.gas();
+        let mut all_physical = true;
         for i in 0..n {
             let r = &self.rates[i];
             sys.v[i] = self.v0[i] + r.dv * half_dt;
@@ -480,10 +484,11 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 sys.rho[i] = self.rho0[i] + r.drho * half_dt;
             }
             sys.e[i] = energy.internal(self.energy0[i] + half_dt * self.energy_rate[i], &sys.v[i]);
+            sys.p[i] = gas.pressure(sys.rho[i], sys.e[i]);
+            all_physical &= physical(&sys.x[i], &sys.v[i], sys.rho[i], sys.e[i]);
         }
-        self.check(sys, t1)?;
+        self.check_if(all_physical, sys, t1)?;
         self.finish_stage(sys, continuity);
-        sys.update_pressures();
         if B::ACTIVE {
             self.boundary.update_states(sys, t1)?;
         }
@@ -518,6 +523,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         self.energy0.clear();
         self.energy1.clear();
         let energy = self.energy;
+        let mut all_physical = true;
         for i in 0..n {
             let r = &self.rates[i];
             let y0 = energy.value(sys.e[i], &sys.v[i]);
@@ -530,13 +536,15 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 sys.rho[i] += r.drho * dt;
             }
             sys.e[i] = energy.internal(y1, &sys.v[i]);
+            all_physical &= physical(&sys.x[i], &sys.v[i], sys.rho[i], sys.e[i]);
         }
-        self.check(sys, t)?;
+        self.check_if(all_physical, sys, t)?;
         self.finish_stage(sys, continuity);
         self.prepare(sys, t + to_f64(dt))?;
         self.evaluate(sys, t + to_f64(dt))?;
 
         // Stage 2: y = y0/2 + (y1 + dt L(y1))/2.
+        let mut all_physical = true;
         for i in 0..n {
             let r = &self.rates[i];
             let y2 = half * self.energy0[i] + half * (self.energy1[i] + dt * energy.rate(r, &sys.v[i]));
@@ -546,8 +554,9 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 sys.rho[i] = half * (self.rho0[i] + sys.rho[i] + r.drho * dt);
             }
             sys.e[i] = energy.internal(y2, &sys.v[i]);
+            all_physical &= physical(&sys.x[i], &sys.v[i], sys.rho[i], sys.e[i]);
         }
-        self.check(sys, t)?;
+        self.check_if(all_physical, sys, t)?;
         self.finish_stage(sys, continuity);
         if B::ACTIVE {
             self.boundary.end_step(sys);
@@ -614,6 +623,13 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         }
     }
 
+    /// [`check`](Self::check), run only when a pass that updated the state
+    /// found a particle that is not [`physical`]: the error names the first
+    /// such particle, as a separate pass would, at no cost when all are.
+    fn check_if(&self, all_physical: bool, sys: &ParticleSystem<D, T>, time: f64) -> Result<(), StepError> {
+        if all_physical { Ok(()) } else { self.check(sys, time) }
+    }
+
     /// Every fluid particle must have finite position and velocity, and positive
     /// finite density and internal energy (hence pressure).
     fn check(&self, sys: &ParticleSystem<D, T>, time: f64) -> Result<(), StepError> {
@@ -636,4 +652,16 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         }
         Ok(())
     }
+}
+
+/// Finite position and velocity, positive finite density and internal
+/// energy: what [`Integrator::check`] asks of a particle, as one branch-free
+/// test to fold into the passes that update the state.
+#[inline(always)]
+fn physical<T: Real, const D: usize>(x: &SVector<T, D>, v: &SVector<T, D>, rho: T, e: T) -> bool {
+    let mut finite = true;
+    for k in 0..D {
+        finite &= x[k].is_finite() & v[k].is_finite();
+    }
+    finite & rho.is_finite() & (rho > T::zero()) & e.is_finite() & (e > T::zero())
 }
