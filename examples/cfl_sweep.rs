@@ -14,6 +14,7 @@
 //! - `--hi H`: the top of the search (default 2; the low end stays 0.05)
 //! - `--variants LIST`: comma-separated labels (default
 //!   `sph-av,contact/none,contact/minmod,contact/weno5,contact/weno5-ad`)
+//! - `--method leapfrog|ssp-rk2`: the time-stepping method (default leapfrog)
 //!
 //! # Stable
 //! Every run uses the scene's defaults (`RunConfig::default()`: quintic kernel,
@@ -46,7 +47,7 @@
 use std::time::Instant;
 
 use contact_sph::scene::{RunConfig, ShockTube, StepChoice, Variant, cases};
-use contact_sph::{Error, StepError};
+use contact_sph::{Error, Method, StepError};
 
 const LO: f64 = 0.05;
 /// The default top of the search (`--hi` raises it).
@@ -67,8 +68,9 @@ fn fail(message: &str) -> ! {
 
 /// One run at Courant number `c`, stopped after `cap` steps: `(L1(rho), TV
 /// ratio, steps)` if it finished, else why not.
-fn run(tube: &ShockTube, variant: Variant, c: f64, cap: u64) -> Result<(f64, f64, u64), String> {
-    let cfg = RunConfig { variant, time_step: StepChoice::Cfl(c), max_steps: Some(cap), ..RunConfig::default() };
+fn run(tube: &ShockTube, base: &RunConfig, c: f64, cap: u64) -> Result<(f64, f64, u64), String> {
+    let variant = base.variant;
+    let cfg = RunConfig { time_step: StepChoice::Cfl(c), max_steps: Some(cap), ..*base };
     let start = Instant::now();
     let r = tube.run(&cfg, &mut |_| {});
     let wall = start.elapsed().as_secs_f64();
@@ -91,9 +93,9 @@ fn run(tube: &ShockTube, variant: Variant, c: f64, cap: u64) -> Result<(f64, f64
 }
 
 /// Whether `c` is stable given the reference run's L1 and steps; `Err` names the failed criterion.
-fn stable(tube: &ShockTube, variant: Variant, c: f64, (l1_ref, steps_ref): (f64, u64)) -> Result<(), String> {
+fn stable(tube: &ShockTube, base: &RunConfig, c: f64, (l1_ref, steps_ref): (f64, u64)) -> Result<(), String> {
     let cap = (CAP_FACTOR * steps_ref as f64 * REFERENCE_CFL / c).ceil() as u64 + CAP_SLACK;
-    let (l1, tv, _) = run(tube, variant, c, cap)?;
+    let (l1, tv, _) = run(tube, base, c, cap)?;
     if tv.is_nan() || tv > TV_LIMIT {
         return Err(format!("TV ratio {tv:.3} > {TV_LIMIT}"));
     }
@@ -116,7 +118,8 @@ struct Row {
     wall: f64,
 }
 
-fn sweep(tube: &ShockTube, variant: Variant, top: f64) -> Row {
+fn sweep(tube: &ShockTube, base: &RunConfig, top: f64) -> Row {
+    let variant = base.variant;
     let start = Instant::now();
     let n = tube.particles().map(|p| p.len()).unwrap_or(0);
     let mut row = Row {
@@ -130,7 +133,7 @@ fn sweep(tube: &ShockTube, variant: Variant, top: f64) -> Row {
         runs: 1,
         wall: 0.0,
     };
-    let reference = match run(tube, variant, REFERENCE_CFL, u64::MAX) {
+    let reference = match run(tube, base, REFERENCE_CFL, u64::MAX) {
         Ok((l1, _, steps)) => (l1, steps),
         Err(e) => {
             row.found = "not searched".into();
@@ -143,7 +146,7 @@ fn sweep(tube: &ShockTube, variant: Variant, top: f64) -> Row {
     let mut runs = 1;
     let mut check = |c: f64| {
         runs += 1;
-        stable(tube, variant, c, reference)
+        stable(tube, base, c, reference)
     };
     if let Err(e) = check(LO) {
         row.found = format!("< {LO}");
@@ -183,6 +186,7 @@ fn main() {
     let mut n: Option<usize> = None;
     let mut top = HI;
     let mut variants = Variant::CONVERGENT.to_vec();
+    let mut method = Method::default();
     let mut it = args.iter();
     while let Some(flag) = it.next() {
         let value = it.next().unwrap_or_else(|| fail(&format!("{flag} needs a value")));
@@ -216,6 +220,13 @@ fn main() {
                     })
                     .collect()
             }
+            "--method" => {
+                method = match value.as_str() {
+                    "leapfrog" => Method::Leapfrog,
+                    "ssp-rk2" => Method::SspRk2,
+                    _ => fail(&format!("--method: unknown `{value}` (leapfrog|ssp-rk2)")),
+                }
+            }
             _ => fail(&format!("unknown flag {flag}")),
         }
     }
@@ -225,7 +236,7 @@ fn main() {
     for tube in &scenes {
         for &v in &variants {
             eprintln!("{} {}:", tube.name, v.label());
-            rows.push(sweep(tube, v, top));
+            rows.push(sweep(tube, &RunConfig { variant: v, method, ..RunConfig::default() }, top));
         }
     }
     println!(

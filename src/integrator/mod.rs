@@ -22,10 +22,11 @@
 //!
 //! Leapfrog is not strong-stability-preserving, but the Riemann solver's
 //! dissipation keeps it stable: on the paper's scenes its density errors are
-//! within 3 % of SSP-RK2's at the same Courant number (mostly below them),
-//! every random stress tube finishes, and its largest stable Courant number
-//! is at least as large (`docs/validation.md`, `docs/performance.md`), at
-//! half the cost per step. Both are second order in time (measured: 2.0 on a
+//! within 3 % of SSP-RK2's at the same Courant number (mostly below them)
+//! at half the cost per step, and every random stress tube finishes. Its
+//! largest stable Courant number is lower (1.5 to 3.5 on the paper's scenes
+//! against SSP-RK2's 1.6 to 6), but higher per evaluation of the right-hand
+//! side, which is what a step costs (`docs/performance.md`, section 4). Both are second order in time (measured: 2.0 on a
 //! sound wave with fixed $h$; adaptive $h$ lags one evaluation behind the
 //! density, a first-order error of its own at the $10^{-7}$ level there).
 //!
