@@ -166,7 +166,7 @@ pub struct StepInfo {
 pub struct RunStats {
     /// Steps taken.
     pub steps: u64,
-    /// Pair interactions evaluated (every pair, every stage).
+    /// Pair interactions evaluated (every pair, every evaluation).
     pub pair_evaluations: u64,
 }
 

@@ -256,7 +256,7 @@ pub struct RunOutcome {
     pub system: ParticleSystem<1, f64>,
     /// Steps taken.
     pub steps: u64,
-    /// Pair interactions evaluated (every pair, every stage).
+    /// Pair interactions evaluated (every pair, every evaluation).
     pub pair_solves: u64,
     /// Wall-clock seconds of the time stepping alone.
     pub wall_s: f64,

@@ -2,7 +2,8 @@
 //!
 //! A [`Scheme`] turns the particles and their neighbour pairs into rates
 //! $d\rho_i/dt$, $dv_i/dt$, $de_i/dt$ for every fluid particle; the
-//! [integrator](crate::integrator) owns time and calls it once per stage.
+//! [integrator](crate::integrator) owns time and calls it once per evaluation
+//! (one per leapfrog step, two per SSP-RK2 step).
 //!
 //! Every scheme evaluates each unordered pair once and applies the result to
 //! both particles (with opposite signs where the physics is antisymmetric),
