@@ -52,3 +52,47 @@ pub(crate) fn for_each_zip_mut<A: Send, B: Send, F: Fn(usize, &mut [A], &mut B) 
         _ => data.chunks_mut(chunk_len).zip(items.iter_mut()).enumerate().for_each(|(k, (c, b))| f(k, c, b)),
     }
 }
+
+/// Runs `f(start, chunk)` on every chunk of `chunk_len` elements of `data`
+/// (`start` the index of the chunk's first element), serially or in parallel.
+pub(crate) fn for_each_chunk_mut<A: Send, F: Fn(usize, &mut [A]) + Sync + Send>(
+    exec: Execution,
+    data: &mut [A],
+    chunk_len: usize,
+    f: F,
+) {
+    match exec {
+        #[cfg(feature = "rayon")]
+        Execution::Parallel => {
+            use rayon::prelude::*;
+            data.par_chunks_mut(chunk_len).enumerate().for_each(|(k, c)| f(k * chunk_len, c))
+        }
+        _ => data.chunks_mut(chunk_len).enumerate().for_each(|(k, c)| f(k * chunk_len, c)),
+    }
+}
+
+/// [`for_each_chunk_mut`] over two slices of the same length at once.
+pub(crate) fn for_each_chunk_pair_mut<A: Send, B: Send, F: Fn(usize, &mut [A], &mut [B]) + Sync + Send>(
+    exec: Execution,
+    a: &mut [A],
+    b: &mut [B],
+    chunk_len: usize,
+    f: F,
+) {
+    debug_assert_eq!(a.len(), b.len());
+    match exec {
+        #[cfg(feature = "rayon")]
+        Execution::Parallel => {
+            use rayon::prelude::*;
+            a.par_chunks_mut(chunk_len)
+                .zip(b.par_chunks_mut(chunk_len))
+                .enumerate()
+                .for_each(|(k, (ca, cb))| f(k * chunk_len, ca, cb))
+        }
+        _ => a
+            .chunks_mut(chunk_len)
+            .zip(b.chunks_mut(chunk_len))
+            .enumerate()
+            .for_each(|(k, (ca, cb))| f(k * chunk_len, ca, cb)),
+    }
+}

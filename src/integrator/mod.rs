@@ -393,16 +393,17 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         let dt = match self.time_step {
             TimeStep::Fixed(dt) => dt,
             TimeStep::Cfl(courant) => {
-                let mut dt_min: Option<T> = None;
+                // The smallest h / v_sig over particles with a signal, found
+                // by comparing cross products (h_i s_min < h_min s_i) so that
+                // only the winner is divided.
+                let (mut h_min, mut s_min) = (T::zero(), T::zero());
                 for (rates, &h) in self.rates.iter().zip(sys.smoothing_lengths()) {
-                    if rates.signal > T::zero() {
-                        let dt = courant * h / rates.signal;
-                        if dt_min.is_none_or(|m| dt < m) {
-                            dt_min = Some(dt);
-                        }
+                    let s = rates.signal;
+                    if s > T::zero() && (s_min == T::zero() || h * s_min < h_min * s) {
+                        (h_min, s_min) = (h, s);
                     }
                 }
-                dt_min.unwrap_or(T::zero())
+                if s_min > T::zero() { courant * h_min / s_min } else { T::zero() }
             }
         };
         let dt = if to_f64(dt) > limit { lit(limit) } else { dt };

@@ -6,7 +6,7 @@ use crate::dim::{particle_radius, separation};
 use crate::error::{ConfigError, StepError};
 use crate::kernel::{Kernel, Quintic};
 use crate::limiter::{Limiter, Line, NoLimiter, Scratch, Stencil};
-use crate::parallel::Execution;
+use crate::parallel::{CHUNK, Execution, for_each_chunk_mut, for_each_chunk_pair_mut};
 use crate::particles::{Neighbours, ParticleSystem};
 use crate::real::{Real, lit};
 use crate::riemann::{ExactRiemannSolver, RiemannError, RiemannSolver, vacuum_contact};
@@ -130,6 +130,14 @@ struct PairParticle<const D: usize, T: Real> {
     inv_rho: T,
     sound: T,
     radius: T,
+}
+
+impl<const D: usize, T: Real> PairParticle<D, T> {
+    /// A record to size the buffer with; every entry is overwritten before use.
+    fn placeholder() -> Self {
+        let z = T::zero();
+        Self { x: SVector::zeros(), v: SVector::zeros(), m: z, rho: z, p: z, inv_rho: z, sound: z, radius: z }
+    }
 }
 
 /// Per-evaluation buffers, kept between calls so that a step allocates nothing.
@@ -306,29 +314,46 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
     ) -> Result<(), StepError> {
         let all = sys.all();
         let gas = *sys.gas();
+        // The per-particle records, in chunks on all threads like the pair
+        // loop (a pass on one thread would cap the threaded speed-up).
+        let n_all = all.x.len();
         {
             let w = &mut self.work;
-            w.radius.clear();
-            w.radius.extend(all.m.iter().zip(all.rho).map(|(&m, &r)| particle_radius::<T, D>(m / r)));
-            w.particles.clear();
-            w.particles.extend((0..all.x.len()).map(|i| PairParticle {
-                x: all.x[i],
-                v: all.v[i],
-                m: all.m[i],
-                rho: all.rho[i],
-                p: all.p[i],
-                inv_rho: T::one() / all.rho[i],
-                sound: gas.sound_speed(all.rho[i], all.p[i]),
-                radius: w.radius[i],
-            }));
+            w.radius.resize(n_all, T::zero());
+            w.particles.resize(n_all, PairParticle::placeholder());
+            for_each_chunk_pair_mut(exec, &mut w.radius, &mut w.particles, CHUNK, |start, radii, records| {
+                for (k, (radius, record)) in radii.iter_mut().zip(records).enumerate() {
+                    let i = start + k;
+                    let (rho, p) = (all.rho[i], all.p[i]);
+                    *radius = particle_radius::<T, D>(all.m[i] / rho);
+                    *record = PairParticle {
+                        x: all.x[i],
+                        v: all.v[i],
+                        m: all.m[i],
+                        rho,
+                        p,
+                        inv_rho: T::one() / rho,
+                        sound: gas.sound_speed(rho, p),
+                        radius: *radius,
+                    };
+                }
+            });
         }
         if L::NEEDS_SLOPES {
             self.reconstruct(sys, nbrs, exec);
         } else {
             let w = &mut self.work;
-            w.sides.clear();
             let solver = &self.solver;
-            w.sides.extend(all.rho.iter().zip(all.p).map(|(&r, &p)| solver.prepare(&gas, r, p)));
+            if let Some(&first) = w.sides.first() {
+                w.sides.resize(n_all, first);
+            } else {
+                w.sides.extend((0..n_all).map(|i| solver.prepare(&gas, all.rho[i], all.p[i])));
+            }
+            for_each_chunk_mut(exec, &mut w.sides, CHUNK, |start, sides| {
+                for (k, side) in sides.iter_mut().enumerate() {
+                    *side = solver.prepare(&gas, all.rho[start + k], all.p[start + k]);
+                }
+            });
         }
         let w = &mut self.work;
         let (particles, sides, slopes) = (&w.particles, &w.sides, &w.slopes);
