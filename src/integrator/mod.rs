@@ -54,7 +54,7 @@
 use crate::boundary::{BoundaryHandler, NoBoundary};
 use crate::error::{ConfigError, Quantity, StepError};
 use crate::kernel::Kernel;
-use crate::parallel::Execution;
+use crate::parallel::{CHUNK, Execution};
 use crate::particles::{Neighbours, ParticleSystem};
 use crate::real::{Real, lit, to_f64};
 use crate::scheme::pairs::PairLoop;
@@ -211,6 +211,8 @@ pub struct Integrator<const D: usize, S, B = NoBoundary, T: Real = f64> {
     energy0: Vec<T>,
     energy1: Vec<T>,
     energy_rate: Vec<T>,
+    half: Vec<HalfStep<D, T>>,
+    chunk_flags: Vec<bool>,
     density_loop: PairLoop<T>,
     rho_sum: Vec<T>,
 }
@@ -255,6 +257,8 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             energy0: Vec::new(),
             energy1: Vec::new(),
             energy_rate: Vec::new(),
+            half: Vec::new(),
+            chunk_flags: Vec::new(),
             density_loop: PairLoop::default(),
             rho_sum: Vec::new(),
         };
@@ -443,28 +447,30 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         let continuity = self.scheme.density() == DensityMode::Continuity;
         let energy = self.energy;
         let half_dt = lit::<T>(0.5) * dt;
-        // First kick to the half step (kept in v0, rho0, energy0), drift, and
-        // the predicted state at t + dt, at which the rates are evaluated.
-        self.v0.clear();
-        self.rho0.clear();
-        self.energy0.clear();
-        let mut all_physical = true;
-        for i in 0..n {
-            let r = &self.rates[i];
-            let y = energy.value(sys.e[i], &sys.v[i]);
-            let dy = self.energy_rate[i];
-            self.energy0.push(y + half_dt * dy);
-            let v_half = sys.v[i] + r.dv * half_dt;
-            self.v0.push(v_half);
-            self.rho0.push(sys.rho[i] + r.drho * half_dt);
-            sys.x[i] += v_half * dt;
-            sys.v[i] += r.dv * dt;
-            if continuity {
-                sys.rho[i] += r.drho * dt;
+        // First kick to the half step (kept in `half`), drift, and the
+        // predicted state at t + dt, at which the rates are evaluated.
+        let exec = self.exec;
+        let (rates, energy_rate) = (&self.rates, &self.energy_rate);
+        self.half.resize(n, HalfStep { v: SVector::zeros(), rho: T::zero(), y: T::zero() });
+        let all_physical = for_each_kick_chunk(exec, sys, &mut self.half, &mut self.chunk_flags, |c| {
+            let mut ok = true;
+            for k in 0..c.x.len() {
+                let i = c.start + k;
+                let r = &rates[i];
+                let y = energy.value(c.e[k], &c.v[k]);
+                let dy = energy_rate[i];
+                let v_half = c.v[k] + r.dv * half_dt;
+                c.half[k] = HalfStep { v: v_half, rho: c.rho[k] + r.drho * half_dt, y: y + half_dt * dy };
+                c.x[k] += v_half * dt;
+                c.v[k] += r.dv * dt;
+                if continuity {
+                    c.rho[k] += r.drho * dt;
+                }
+                c.e[k] = energy.internal(y + dy * dt, &c.v[k]);
+                ok &= physical(&c.x[k], &c.v[k], c.rho[k], c.e[k]);
             }
-            sys.e[i] = energy.internal(y + dy * dt, &sys.v[i]);
-            all_physical &= physical(&sys.x[i], &sys.v[i], sys.rho[i], sys.e[i]);
-        }
+            ok
+        });
         self.check_if(all_physical, sys, t)?;
         self.finish_stage(sys, continuity);
         if B::ACTIVE {
@@ -478,17 +484,23 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         // Second kick from the half step with the new rates. Positions (hence
         // neighbours and summed densities) stay; pressures and ghosts follow.
         let gas = *sys.gas();
-        let mut all_physical = true;
-        for i in 0..n {
-            let r = &self.rates[i];
-            sys.v[i] = self.v0[i] + r.dv * half_dt;
-            if continuity {
-                sys.rho[i] = self.rho0[i] + r.drho * half_dt;
+        let (rates, energy_rate) = (&self.rates, &self.energy_rate);
+        let all_physical = for_each_kick_chunk(exec, sys, &mut self.half, &mut self.chunk_flags, |c| {
+            let mut ok = true;
+            for k in 0..c.x.len() {
+                let i = c.start + k;
+                let r = &rates[i];
+                let h = &c.half[k];
+                c.v[k] = h.v + r.dv * half_dt;
+                if continuity {
+                    c.rho[k] = h.rho + r.drho * half_dt;
+                }
+                c.e[k] = energy.internal(h.y + half_dt * energy_rate[i], &c.v[k]);
+                c.p[k] = gas.pressure(c.rho[k], c.e[k]);
+                ok &= physical(&c.x[k], &c.v[k], c.rho[k], c.e[k]);
             }
-            sys.e[i] = energy.internal(self.energy0[i] + half_dt * self.energy_rate[i], &sys.v[i]);
-            sys.p[i] = gas.pressure(sys.rho[i], sys.e[i]);
-            all_physical &= physical(&sys.x[i], &sys.v[i], sys.rho[i], sys.e[i]);
-        }
+            ok
+        });
         self.check_if(all_physical, sys, t1)?;
         self.finish_stage(sys, continuity);
         if B::ACTIVE {
@@ -666,4 +678,73 @@ fn physical<T: Real, const D: usize>(x: &SVector<T, D>, v: &SVector<T, D>, rho: 
         finite &= x[k].is_finite() & v[k].is_finite();
     }
     finite & rho.is_finite() & (rho > T::zero()) & e.is_finite() & (e > T::zero())
+}
+
+/// Leapfrog's state at the half step of one particle: velocity, density and
+/// the energy variable after the first kick.
+#[derive(Clone, Copy, Debug)]
+struct HalfStep<const D: usize, T: Real> {
+    v: SVector<T, D>,
+    rho: T,
+    y: T,
+}
+
+/// One chunk of the fluid's state and half-step state, as a kick updates
+/// them; `start` is the index of its first particle.
+struct KickChunk<'a, const D: usize, T: Real> {
+    start: usize,
+    x: &'a mut [SVector<T, D>],
+    v: &'a mut [SVector<T, D>],
+    rho: &'a mut [T],
+    e: &'a mut [T],
+    p: &'a mut [T],
+    half: &'a mut [HalfStep<D, T>],
+}
+
+/// Runs `f` on every chunk of [`CHUNK`] fluid particles, serially or on all
+/// threads (each particle's arithmetic is the same either way, so the result
+/// is too); `f` says whether every particle of its chunk is [`physical`], and
+/// so does the return value for all of them. `flags` is working space.
+fn for_each_kick_chunk<const D: usize, T: Real, F>(
+    exec: Execution,
+    sys: &mut ParticleSystem<D, T>,
+    half: &mut [HalfStep<D, T>],
+    flags: &mut Vec<bool>,
+    f: F,
+) -> bool
+where
+    F: Fn(KickChunk<'_, D, T>) -> bool + Sync + Send,
+{
+    let n = sys.len();
+    flags.resize(n.div_ceil(CHUNK), true);
+    let (x, v, rho) = (&mut sys.x[..n], &mut sys.v[..n], &mut sys.rho[..n]);
+    let (e, p, half) = (&mut sys.e[..n], &mut sys.p[..n], &mut half[..n]);
+    let run = |k: usize, x, v, rho, e, p, half| f(KickChunk { start: k * CHUNK, x, v, rho, e, p, half });
+    match exec {
+        #[cfg(feature = "rayon")]
+        Execution::Parallel => {
+            use rayon::prelude::*;
+            x.par_chunks_mut(CHUNK)
+                .zip(v.par_chunks_mut(CHUNK))
+                .zip(rho.par_chunks_mut(CHUNK))
+                .zip(e.par_chunks_mut(CHUNK))
+                .zip(p.par_chunks_mut(CHUNK))
+                .zip(half.par_chunks_mut(CHUNK))
+                .zip(flags.par_iter_mut())
+                .enumerate()
+                .for_each(|(k, ((((((x, v), rho), e), p), half), flag))| *flag = run(k, x, v, rho, e, p, half));
+        }
+        _ => {
+            x.chunks_mut(CHUNK)
+                .zip(v.chunks_mut(CHUNK))
+                .zip(rho.chunks_mut(CHUNK))
+                .zip(e.chunks_mut(CHUNK))
+                .zip(p.chunks_mut(CHUNK))
+                .zip(half.chunks_mut(CHUNK))
+                .zip(flags.iter_mut())
+                .enumerate()
+                .for_each(|(k, ((((((x, v), rho), e), p), half), flag))| *flag = run(k, x, v, rho, e, p, half));
+        }
+    }
+    flags.iter().all(|&ok| ok)
 }

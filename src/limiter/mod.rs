@@ -53,7 +53,7 @@ pub use minmod::Minmod;
 pub use weno::weno5_interface;
 pub use weno5_minmod::Weno5Minmod;
 
-use crate::parallel::{CHUNK, Execution, for_each_zip_mut};
+use crate::parallel::{CHUNK, Execution, for_each_chunk_mut, for_each_zip_mut};
 use crate::particles::Neighbours;
 use crate::real::Real;
 use nalgebra::SVector;
@@ -194,11 +194,15 @@ pub fn line_limiter_slopes<T: Real, L: LineLimiter<T>>(
         return;
     };
     let n = line.order.len();
-    scratch.values.clear();
-    for &i in line.order {
-        let i = i as usize;
-        scratch.values.extend_from_slice(&values[i * fields..(i + 1) * fields]);
-    }
+    // The values in line order, gathered in chunks on all threads.
+    scratch.values.resize(n * fields, T::zero());
+    for_each_chunk_mut(stencil.execution, &mut scratch.values, CHUNK * fields, |start, out| {
+        let first = start / fields;
+        for (s, row) in out.chunks_mut(fields).enumerate() {
+            let i = line.order[first + s] as usize;
+            row.copy_from_slice(&values[i * fields..(i + 1) * fields]);
+        }
+    });
     scratch.slopes.clear();
     scratch.slopes.resize(n * fields, T::zero());
     let pieces = n.div_ceil(CHUNK);

@@ -260,12 +260,18 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
         let n_all = all.x.len();
         let nf = field_count(D);
         let w = &mut self.work;
-        w.values.clear();
-        for i in 0..n_all {
-            w.values.push(all.rho[i]);
-            w.values.push(all.p[i]);
-            w.values.extend(all.v[i].iter().copied());
-        }
+        w.values.resize(n_all * nf, T::zero());
+        for_each_chunk_mut(exec, &mut w.values, CHUNK * nf, |start, out| {
+            let first = start / nf;
+            for (k, row) in out.chunks_mut(nf).enumerate() {
+                let i = first + k;
+                row[RHO] = all.rho[i];
+                row[P] = all.p[i];
+                for d in 0..D {
+                    row[V + d] = all.v[i][d];
+                }
+            }
+        });
         w.slopes.clear();
         w.slopes.resize(n_all * nf, SVector::zeros());
         let line = if D == 1 {
