@@ -96,3 +96,32 @@ pub(crate) fn for_each_chunk_pair_mut<A: Send, B: Send, F: Fn(usize, &mut [A], &
             .for_each(|(k, (ca, cb))| f(k * chunk_len, ca, cb)),
     }
 }
+
+/// [`for_each_chunk_mut`] over three slices of the same length at once.
+pub(crate) fn for_each_chunk_triple_mut<A: Send, B: Send, C: Send, F>(
+    exec: Execution,
+    (a, b, c): (&mut [A], &mut [B], &mut [C]),
+    chunk_len: usize,
+    f: F,
+) where
+    F: Fn(usize, &mut [A], &mut [B], &mut [C]) + Sync + Send,
+{
+    debug_assert!(a.len() == b.len() && b.len() == c.len());
+    match exec {
+        #[cfg(feature = "rayon")]
+        Execution::Parallel => {
+            use rayon::prelude::*;
+            a.par_chunks_mut(chunk_len)
+                .zip(b.par_chunks_mut(chunk_len))
+                .zip(c.par_chunks_mut(chunk_len))
+                .enumerate()
+                .for_each(|(k, ((ca, cb), cc))| f(k * chunk_len, ca, cb, cc))
+        }
+        _ => a
+            .chunks_mut(chunk_len)
+            .zip(b.chunks_mut(chunk_len))
+            .zip(c.chunks_mut(chunk_len))
+            .enumerate()
+            .for_each(|(k, ((ca, cb), cc))| f(k * chunk_len, ca, cb, cc)),
+    }
+}

@@ -54,8 +54,8 @@
 use crate::boundary::{BoundaryHandler, NoBoundary};
 use crate::error::{ConfigError, Quantity, StepError};
 use crate::kernel::Kernel;
-use crate::parallel::{CHUNK, Execution};
-use crate::particles::{Neighbours, ParticleSystem};
+use crate::parallel::{CHUNK, Execution, for_each_chunk_mut, for_each_chunk_triple_mut};
+use crate::particles::{Neighbours, ParticleSystem, SmoothingLength, adaptive_h};
 use crate::real::{Real, lit, to_f64};
 use crate::scheme::pairs::PairLoop;
 use crate::scheme::{DensityMode, Rates, Scheme, summation_density};
@@ -374,14 +374,39 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 &mut self.density_loop,
                 &mut self.rho_sum,
             )?;
-            sys.rho[..self.rho_sum.len()].copy_from_slice(&self.rho_sum);
-            sys.update_smoothing_lengths();
         }
-        sys.update_pressures();
+        self.settle(sys);
         if B::ACTIVE {
             self.boundary.update_states(sys, time)?;
         }
         Ok(())
+    }
+
+    /// The end of pass 3, in chunks on all threads: the summed densities
+    /// (with summation density) and the smoothing lengths they give, then
+    /// the pressures from the equation of state.
+    fn settle(&self, sys: &mut ParticleSystem<D, T>) {
+        let n = sys.len();
+        let summed = (self.scheme.density() == DensityMode::Summation).then_some(&self.rho_sum[..]);
+        let eta = match sys.smoothing_rule() {
+            SmoothingLength::Adaptive { eta } if summed.is_some() => Some(eta),
+            _ => None,
+        };
+        let gas = *sys.gas();
+        let (m, e) = (&sys.m[..n], &sys.e[..n]);
+        let slices = (&mut sys.rho[..n], &mut sys.h[..n], &mut sys.p[..n]);
+        for_each_chunk_triple_mut(self.exec, slices, CHUNK, |start, rho, h, p| {
+            for k in 0..rho.len() {
+                let i = start + k;
+                if let Some(sum) = summed {
+                    rho[k] = sum[i];
+                }
+                if let Some(eta) = eta {
+                    h[k] = adaptive_h::<T, D>(eta, m[i], rho[k]);
+                }
+                p[k] = gas.pressure(rho[k], e[i]);
+            }
+        });
     }
 
     /// Pass 5: the scheme's rates, counted.
@@ -517,8 +542,13 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     /// exactly conservative with [`EnergyVariable::Total`].
     fn fill_energy_rate(&mut self, sys: &ParticleSystem<D, T>) {
         let energy = self.energy;
-        self.energy_rate.clear();
-        self.energy_rate.extend(self.rates.iter().zip(&sys.v).map(|(r, v)| energy.rate(r, v)));
+        let rates = &self.rates;
+        self.energy_rate.resize(rates.len(), T::zero());
+        for_each_chunk_mut(self.exec, &mut self.energy_rate, CHUNK, |start, out| {
+            for (k, slot) in out.iter_mut().enumerate() {
+                *slot = energy.rate(&rates[start + k], &sys.v[start + k]);
+            }
+        });
     }
 
     /// SSP-RK2 from the current state, whose rates are in `rates`.

@@ -232,10 +232,26 @@ pub fn line_limiter_slopes<T: Real, L: LineLimiter<T>>(
             },
         );
     }
-    for (s, &i) in line.order.iter().enumerate() {
-        let i = i as usize;
-        for k in 0..fields {
-            slopes[i * fields + k] = SVector::<T, 1>::new(scratch.slopes[s * fields + k]);
+    let line_slopes = &scratch.slopes;
+    let ranks = stencil.neighbours.ranks();
+    if line.order.as_ptr() == stencil.neighbours.sorted_order().as_ptr() && ranks.len() * fields == slopes.len() {
+        // The line is the neighbour search's sorted order: gather each
+        // particle's slopes from its rank, in chunks on all threads.
+        for_each_chunk_mut(stencil.execution, slopes, CHUNK * fields, |start, out| {
+            let first = start / fields;
+            for (k, row) in out.chunks_mut(fields).enumerate() {
+                let s = ranks[first + k] as usize;
+                for (f, slot) in row.iter_mut().enumerate() {
+                    *slot = SVector::<T, 1>::new(line_slopes[s * fields + f]);
+                }
+            }
+        });
+    } else {
+        for (s, &i) in line.order.iter().enumerate() {
+            let i = i as usize;
+            for k in 0..fields {
+                slopes[i * fields + k] = SVector::<T, 1>::new(line_slopes[s * fields + k]);
+            }
         }
     }
 }

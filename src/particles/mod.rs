@@ -364,14 +364,6 @@ impl<const D: usize, T: Real> ParticleSystem<D, T> {
         (0..self.n_fluid).fold(T::zero(), |a, i| a + self.m[i] * (self.e[i] + half * self.v[i].norm_squared()))
     }
 
-    /// Recomputes fluid pressures from densities and internal energies.
-    pub(crate) fn update_pressures(&mut self) {
-        let gas = self.gas;
-        for i in 0..self.n_fluid {
-            self.p[i] = gas.pressure(self.rho[i], self.e[i]);
-        }
-    }
-
     /// Applies the adaptive smoothing-length rule to the fluid, if set.
     pub(crate) fn update_smoothing_lengths(&mut self) {
         if let SmoothingLength::Adaptive { eta } = self.smoothing {

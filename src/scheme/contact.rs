@@ -275,15 +275,26 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
         w.slopes.clear();
         w.slopes.resize(n_all * nf, SVector::zeros());
         let line = if D == 1 {
+            // Positions in line order and the faces between neighbours (each
+            // at the contact point of the pair), in chunks on all threads.
             let order = nbrs.sorted_order();
-            w.line_x.clear();
-            w.line_x.extend(order.iter().map(|&i| all.x[i as usize][0]));
-            w.line_faces.clear();
-            for s in 1..order.len() {
-                let (a, b) = (order[s - 1] as usize, order[s] as usize);
-                let share = w.radius[a] / (w.radius[a] + w.radius[b]);
-                w.line_faces.push(w.line_x[s - 1] + (w.line_x[s] - w.line_x[s - 1]) * share);
-            }
+            let radius = &w.radius;
+            w.line_x.resize(order.len(), T::zero());
+            for_each_chunk_mut(exec, &mut w.line_x, CHUNK, |start, out| {
+                for (k, slot) in out.iter_mut().enumerate() {
+                    *slot = all.x[order[start + k] as usize][0];
+                }
+            });
+            let line_x = &w.line_x;
+            w.line_faces.resize(order.len().saturating_sub(1), T::zero());
+            for_each_chunk_mut(exec, &mut w.line_faces, CHUNK, |start, out| {
+                for (k, slot) in out.iter_mut().enumerate() {
+                    let s = start + k;
+                    let (a, b) = (order[s] as usize, order[s + 1] as usize);
+                    let share = radius[a] / (radius[a] + radius[b]);
+                    *slot = line_x[s] + (line_x[s + 1] - line_x[s]) * share;
+                }
+            });
             Some(Line { order, x: &w.line_x, faces: &w.line_faces })
         } else {
             None
