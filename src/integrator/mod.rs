@@ -212,7 +212,10 @@ pub struct Integrator<const D: usize, S, B = NoBoundary, T: Real = f64> {
     energy1: Vec<T>,
     energy_rate: Vec<T>,
     half: Vec<HalfStep<D, T>>,
-    chunk_flags: Vec<bool>,
+    /// What each chunk's kick found (see [`ChunkSummary`]).
+    chunks: Vec<ChunkSummary<T>>,
+    /// `chunks` holds the CFL candidates of the current rates.
+    cfl_kept: bool,
     density_loop: PairLoop<T>,
     rho_sum: Vec<T>,
 }
@@ -258,7 +261,8 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             energy1: Vec::new(),
             energy_rate: Vec::new(),
             half: Vec::new(),
-            chunk_flags: Vec::new(),
+            chunks: Vec::new(),
+            cfl_kept: false,
             density_loop: PairLoop::default(),
             rho_sum: Vec::new(),
         };
@@ -425,13 +429,14 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 // The smallest h / v_sig over particles with a signal, found
                 // by comparing cross products (h_i s_min < h_min s_i) so that
                 // only the winner is divided.
-                let (mut h_min, mut s_min) = (T::zero(), T::zero());
-                for (rates, &h) in self.rates.iter().zip(sys.smoothing_lengths()) {
-                    let s = rates.signal;
-                    if s > T::zero() && (s_min == T::zero() || h * s_min < h_min * s) {
-                        (h_min, s_min) = (h, s);
-                    }
-                }
+                // Leapfrog's second kick leaves each chunk's candidate; the
+                // chunks are merged in order, which picks the same particle.
+                let (h_min, s_min) = if self.cfl_kept {
+                    self.chunks.iter().fold((T::zero(), T::zero()), |acc, c| cfl_min(acc, c.h_min, c.s_min))
+                } else {
+                    let pairs = self.rates.iter().zip(sys.smoothing_lengths());
+                    pairs.fold((T::zero(), T::zero()), |acc, (r, &h)| cfl_min(acc, h, r.signal))
+                };
                 if s_min > T::zero() { courant * h_min / s_min } else { T::zero() }
             }
         };
@@ -452,6 +457,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         if !self.rates_fresh {
             self.evaluate(sys, t)?;
             self.fill_energy_rate(sys);
+            self.cfl_kept = false;
         }
         self.fresh = false;
         self.rates_fresh = false;
@@ -477,13 +483,13 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         let exec = self.exec;
         let (rates, energy_rate) = (&self.rates, &self.energy_rate);
         self.half.resize(n, HalfStep { v: SVector::zeros(), rho: T::zero(), y: T::zero() });
-        let all_physical = for_each_kick_chunk(exec, sys, &mut self.half, &mut self.chunk_flags, |c| {
+        let all_physical = for_each_kick_chunk(exec, sys, &mut self.half, &mut self.chunks, |c| {
             let mut ok = true;
             for k in 0..c.x.len() {
                 let i = c.start + k;
                 let r = &rates[i];
                 let y = energy.value(c.e[k], &c.v[k]);
-                let dy = energy_rate[i];
+                let dy = kept_rate(energy, r, energy_rate, i);
                 let v_half = c.v[k] + r.dv * half_dt;
                 c.half[k] = HalfStep { v: v_half, rho: c.rho[k] + r.drho * half_dt, y: y + half_dt * dy };
                 c.x[k] += v_half * dt;
@@ -494,8 +500,9 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 c.e[k] = energy.internal(y + dy * dt, &c.v[k]);
                 ok &= physical(&c.x[k], &c.v[k], c.rho[k], c.e[k]);
             }
-            ok
+            ChunkSummary { physical: ok, h_min: T::zero(), s_min: T::zero() }
         });
+        self.cfl_kept = false;
         self.check_if(all_physical, sys, t)?;
         self.finish_stage(sys, continuity);
         if B::ACTIVE {
@@ -510,22 +517,30 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         // neighbours and summed densities) stay; pressures and ghosts follow.
         let gas = *sys.gas();
         let (rates, energy_rate) = (&self.rates, &self.energy_rate);
-        let all_physical = for_each_kick_chunk(exec, sys, &mut self.half, &mut self.chunk_flags, |c| {
+        // With summation density the smoothing lengths are final here, so
+        // the kick also finds each chunk's CFL candidate for the next step.
+        let keep_cfl = !continuity;
+        let all_physical = for_each_kick_chunk(exec, sys, &mut self.half, &mut self.chunks, |c| {
             let mut ok = true;
+            let mut cfl = (T::zero(), T::zero());
             for k in 0..c.x.len() {
                 let i = c.start + k;
                 let r = &rates[i];
+                if keep_cfl {
+                    cfl = cfl_min(cfl, c.h[k], r.signal);
+                }
                 let h = &c.half[k];
                 c.v[k] = h.v + r.dv * half_dt;
                 if continuity {
                     c.rho[k] = h.rho + r.drho * half_dt;
                 }
-                c.e[k] = energy.internal(h.y + half_dt * energy_rate[i], &c.v[k]);
+                c.e[k] = energy.internal(h.y + half_dt * kept_rate(energy, r, energy_rate, i), &c.v[k]);
                 c.p[k] = gas.pressure(c.rho[k], c.e[k]);
                 ok &= physical(&c.x[k], &c.v[k], c.rho[k], c.e[k]);
             }
-            ok
+            ChunkSummary { physical: ok, h_min: cfl.0, s_min: cfl.1 }
         });
+        self.cfl_kept = keep_cfl;
         self.check_if(all_physical, sys, t1)?;
         self.finish_stage(sys, continuity);
         if B::ACTIVE {
@@ -540,8 +555,13 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     /// rates were evaluated at (its velocities): kept so that both kicks of
     /// a rate use the same one, which is what makes the total energy update
     /// exactly conservative with [`EnergyVariable::Total`].
+    /// With [`EnergyVariable::Internal`] the rate is the scheme's $de/dt$,
+    /// read from `rates` directly (see [`kept_rate`]): nothing to fill.
     fn fill_energy_rate(&mut self, sys: &ParticleSystem<D, T>) {
         let energy = self.energy;
+        if energy == EnergyVariable::Internal {
+            return;
+        }
         let rates = &self.rates;
         self.energy_rate.resize(rates.len(), T::zero());
         for_each_chunk_mut(self.exec, &mut self.energy_rate, CHUNK, |start, out| {
@@ -729,27 +749,29 @@ struct KickChunk<'a, const D: usize, T: Real> {
     e: &'a mut [T],
     p: &'a mut [T],
     half: &'a mut [HalfStep<D, T>],
+    /// Smoothing lengths (read only).
+    h: &'a [T],
 }
 
 /// Runs `f` on every chunk of [`CHUNK`] fluid particles, serially or on all
 /// threads (each particle's arithmetic is the same either way, so the result
-/// is too); `f` says whether every particle of its chunk is [`physical`], and
-/// so does the return value for all of them. `flags` is working space.
+/// is too); `f` sums its chunk up, kept in `flags`, and the return value
+/// says whether every particle of every chunk is [`physical`].
 fn for_each_kick_chunk<const D: usize, T: Real, F>(
     exec: Execution,
     sys: &mut ParticleSystem<D, T>,
     half: &mut [HalfStep<D, T>],
-    flags: &mut Vec<bool>,
+    flags: &mut Vec<ChunkSummary<T>>,
     f: F,
 ) -> bool
 where
-    F: Fn(KickChunk<'_, D, T>) -> bool + Sync + Send,
+    F: Fn(KickChunk<'_, D, T>) -> ChunkSummary<T> + Sync + Send,
 {
     let n = sys.len();
-    flags.resize(n.div_ceil(CHUNK), true);
+    flags.resize(n.div_ceil(CHUNK), ChunkSummary { physical: true, h_min: T::zero(), s_min: T::zero() });
     let (x, v, rho) = (&mut sys.x[..n], &mut sys.v[..n], &mut sys.rho[..n]);
-    let (e, p, half) = (&mut sys.e[..n], &mut sys.p[..n], &mut half[..n]);
-    let run = |k: usize, x, v, rho, e, p, half| f(KickChunk { start: k * CHUNK, x, v, rho, e, p, half });
+    let (e, p, half, h) = (&mut sys.e[..n], &mut sys.p[..n], &mut half[..n], &sys.h[..n]);
+    let run = |k: usize, x, v, rho, e, p, (half, h)| f(KickChunk { start: k * CHUNK, x, v, rho, e, p, half, h });
     match exec {
         #[cfg(feature = "rayon")]
         Execution::Parallel => {
@@ -759,10 +781,10 @@ where
                 .zip(rho.par_chunks_mut(CHUNK))
                 .zip(e.par_chunks_mut(CHUNK))
                 .zip(p.par_chunks_mut(CHUNK))
-                .zip(half.par_chunks_mut(CHUNK))
+                .zip(half.par_chunks_mut(CHUNK).zip(h.par_chunks(CHUNK)))
                 .zip(flags.par_iter_mut())
                 .enumerate()
-                .for_each(|(k, ((((((x, v), rho), e), p), half), flag))| *flag = run(k, x, v, rho, e, p, half));
+                .for_each(|(k, ((((((x, v), rho), e), p), hh), flag))| *flag = run(k, x, v, rho, e, p, hh));
         }
         _ => {
             x.chunks_mut(CHUNK)
@@ -770,11 +792,41 @@ where
                 .zip(rho.chunks_mut(CHUNK))
                 .zip(e.chunks_mut(CHUNK))
                 .zip(p.chunks_mut(CHUNK))
-                .zip(half.chunks_mut(CHUNK))
+                .zip(half.chunks_mut(CHUNK).zip(h.chunks(CHUNK)))
                 .zip(flags.iter_mut())
                 .enumerate()
-                .for_each(|(k, ((((((x, v), rho), e), p), half), flag))| *flag = run(k, x, v, rho, e, p, half));
+                .for_each(|(k, ((((((x, v), rho), e), p), hh), flag))| *flag = run(k, x, v, rho, e, p, hh));
         }
     }
-    flags.iter().all(|&ok| ok)
+    flags.iter().all(|c| c.physical)
+}
+
+/// The energy variable's rate of particle `i` as kept at its evaluation:
+/// $de_i/dt$ itself for the internal energy, the filled `kept` entry for the
+/// total energy (whose rate depends on the velocity of that evaluation).
+#[inline(always)]
+fn kept_rate<const D: usize, T: Real>(energy: EnergyVariable, r: &Rates<D, T>, kept: &[T], i: usize) -> T {
+    match energy {
+        EnergyVariable::Internal => r.de,
+        EnergyVariable::Total => kept[i],
+    }
+}
+
+/// What a kick found in one chunk: whether every particle is [`physical`],
+/// and the chunk's CFL candidate (see [`cfl_min`]; zeros when not kept).
+#[derive(Clone, Copy, Debug)]
+struct ChunkSummary<T> {
+    physical: bool,
+    h_min: T,
+    s_min: T,
+}
+
+/// The running CFL candidate `(h, s)` with the smallest $h/s$ over particles
+/// with a signal $s > 0$, updated with one more: compared by cross products
+/// ($h\, s_{min} < h_{min}\, s$) so that only the final one is divided. In
+/// index order it keeps the first of equal ratios, so merging chunk
+/// candidates in chunk order gives the serial loop's choice.
+#[inline(always)]
+fn cfl_min<T: Real>((h_min, s_min): (T, T), h: T, s: T) -> (T, T) {
+    if s > T::zero() && (s_min == T::zero() || h * s_min < h_min * s) { (h, s) } else { (h_min, s_min) }
 }

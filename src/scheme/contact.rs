@@ -6,7 +6,7 @@ use crate::dim::{particle_radius, separation};
 use crate::error::{ConfigError, StepError};
 use crate::kernel::{Kernel, Quintic};
 use crate::limiter::{Limiter, Line, NoLimiter, Scratch, Stencil};
-use crate::parallel::{CHUNK, Execution, for_each_chunk_mut, for_each_chunk_pair_mut};
+use crate::parallel::{CHUNK, Execution, for_each_chunk_mut, for_each_chunk_pair_mut, for_each_chunk_triple_mut};
 use crate::particles::{Neighbours, ParticleSystem};
 use crate::real::{Real, lit};
 use crate::riemann::{ExactRiemannSolver, RiemannError, RiemannSolver, vacuum_contact};
@@ -331,46 +331,47 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
     ) -> Result<(), StepError> {
         let all = sys.all();
         let gas = *sys.gas();
-        // The per-particle records, in chunks on all threads like the pair
-        // loop (a pass on one thread would cap the threaded speed-up).
+        // The per-particle records (and, without slopes, the solver's sides),
+        // in one pass in chunks on all threads like the pair loop (a pass on
+        // one thread would cap the threaded speed-up).
         let n_all = all.x.len();
+        let record = |i: usize| {
+            let (rho, p) = (all.rho[i], all.p[i]);
+            let radius = particle_radius::<T, D>(all.m[i] / rho);
+            let sound = gas.sound_speed(rho, p);
+            PairParticle { x: all.x[i], v: all.v[i], m: all.m[i], rho, p, inv_rho: T::one() / rho, sound, radius }
+        };
         {
             let w = &mut self.work;
             w.radius.resize(n_all, T::zero());
             w.particles.resize(n_all, PairParticle::placeholder());
-            for_each_chunk_pair_mut(exec, &mut w.radius, &mut w.particles, CHUNK, |start, radii, records| {
-                for (k, (radius, record)) in radii.iter_mut().zip(records).enumerate() {
-                    let i = start + k;
-                    let (rho, p) = (all.rho[i], all.p[i]);
-                    *radius = particle_radius::<T, D>(all.m[i] / rho);
-                    *record = PairParticle {
-                        x: all.x[i],
-                        v: all.v[i],
-                        m: all.m[i],
-                        rho,
-                        p,
-                        inv_rho: T::one() / rho,
-                        sound: gas.sound_speed(rho, p),
-                        radius: *radius,
-                    };
+            if L::NEEDS_SLOPES {
+                for_each_chunk_pair_mut(exec, &mut w.radius, &mut w.particles, CHUNK, |start, radii, records| {
+                    for (k, (radius, slot)) in radii.iter_mut().zip(records).enumerate() {
+                        *slot = record(start + k);
+                        *radius = slot.radius;
+                    }
+                });
+            } else {
+                let solver = &self.solver;
+                if let Some(&first) = w.sides.first() {
+                    w.sides.resize(n_all, first);
+                } else {
+                    w.sides.extend((0..n_all).map(|i| solver.prepare(&gas, all.rho[i], all.p[i])));
                 }
-            });
+                let slices = (&mut w.radius[..], &mut w.particles[..], &mut w.sides[..]);
+                for_each_chunk_triple_mut(exec, slices, CHUNK, |start, radii, records, sides| {
+                    for k in 0..radii.len() {
+                        let i = start + k;
+                        records[k] = record(i);
+                        radii[k] = records[k].radius;
+                        sides[k] = solver.prepare(&gas, records[k].rho, records[k].p);
+                    }
+                });
+            }
         }
         if L::NEEDS_SLOPES {
             self.reconstruct(sys, nbrs, exec);
-        } else {
-            let w = &mut self.work;
-            let solver = &self.solver;
-            if let Some(&first) = w.sides.first() {
-                w.sides.resize(n_all, first);
-            } else {
-                w.sides.extend((0..n_all).map(|i| solver.prepare(&gas, all.rho[i], all.p[i])));
-            }
-            for_each_chunk_mut(exec, &mut w.sides, CHUNK, |start, sides| {
-                for (k, side) in sides.iter_mut().enumerate() {
-                    *side = solver.prepare(&gas, all.rho[start + k], all.p[start + k]);
-                }
-            });
         }
         let w = &mut self.work;
         let (particles, sides, slopes) = (&w.particles, &w.sides, &w.slopes);
