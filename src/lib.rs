@@ -21,8 +21,9 @@
 //! particles (structure of arrays, generic over dimension `D` and scalar
 //! `T`), a [`Scheme`] ([`ContactSph`] or the conventional [`StandardSph`])
 //! turns them into time derivatives, and the [`Integrator`] owns time
-//! (kick-drift-kick leapfrog, one evaluation per step, or SSP-RK2). [`scene`] holds the paper's test cases and the comparison with
-//! exact solutions.
+//! (kick-drift-kick leapfrog, one evaluation per step, or SSP-RK2).
+//! [`scene`] holds the paper's test cases and the comparison with exact
+//! solutions.
 //!
 //! # A first shock tube
 //!

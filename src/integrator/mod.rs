@@ -26,9 +26,10 @@
 //! at half the cost per step, and every random stress tube finishes. Its
 //! largest stable Courant number is lower (1.5 to 3.5 on the paper's scenes
 //! against SSP-RK2's 1.6 to 6), but higher per evaluation of the right-hand
-//! side, which is what a step costs (`docs/performance.md`, section 4). Both are second order in time (measured: 2.0 on a
-//! sound wave with fixed $h$; adaptive $h$ lags one evaluation behind the
-//! density, a first-order error of its own at the $10^{-7}$ level there).
+//! side, which is what a step costs (`docs/performance.md`, section 4). Both
+//! are second order in time (measured: 2.0 on a sound wave with fixed $h$;
+//! adaptive $h$ lags one evaluation behind the density, a first-order error
+//! of its own at the $10^{-7}$ level there).
 //!
 //! The state advanced is positions, velocities, densities (with
 //! [`DensityMode::Continuity`]) and an energy variable: the specific internal
@@ -426,11 +427,9 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         let dt = match self.time_step {
             TimeStep::Fixed(dt) => dt,
             TimeStep::Cfl(courant) => {
-                // The smallest h / v_sig over particles with a signal, found
-                // by comparing cross products (h_i s_min < h_min s_i) so that
-                // only the winner is divided.
-                // Leapfrog's second kick leaves each chunk's candidate; the
-                // chunks are merged in order, which picks the same particle.
+                // The smallest h / v_sig over particles with a signal (see
+                // `cfl_min`): from the candidates leapfrog's second kick left
+                // per chunk, merged in chunk order, or from a pass over all.
                 let (h_min, s_min) = if self.cfl_kept {
                     self.chunks.iter().fold((T::zero(), T::zero()), |acc, c| cfl_min(acc, c.h_min, c.s_min))
                 } else {
@@ -755,20 +754,20 @@ struct KickChunk<'a, const D: usize, T: Real> {
 
 /// Runs `f` on every chunk of [`CHUNK`] fluid particles, serially or on all
 /// threads (each particle's arithmetic is the same either way, so the result
-/// is too); `f` sums its chunk up, kept in `flags`, and the return value
-/// says whether every particle of every chunk is [`physical`].
+/// is too); `f` sums its chunk up, kept in `summaries`, and the return
+/// value says whether every particle of every chunk is [`physical`].
 fn for_each_kick_chunk<const D: usize, T: Real, F>(
     exec: Execution,
     sys: &mut ParticleSystem<D, T>,
     half: &mut [HalfStep<D, T>],
-    flags: &mut Vec<ChunkSummary<T>>,
+    summaries: &mut Vec<ChunkSummary<T>>,
     f: F,
 ) -> bool
 where
     F: Fn(KickChunk<'_, D, T>) -> ChunkSummary<T> + Sync + Send,
 {
     let n = sys.len();
-    flags.resize(n.div_ceil(CHUNK), ChunkSummary { physical: true, h_min: T::zero(), s_min: T::zero() });
+    summaries.resize(n.div_ceil(CHUNK), ChunkSummary { physical: true, h_min: T::zero(), s_min: T::zero() });
     let (x, v, rho) = (&mut sys.x[..n], &mut sys.v[..n], &mut sys.rho[..n]);
     let (e, p, half, h) = (&mut sys.e[..n], &mut sys.p[..n], &mut half[..n], &sys.h[..n]);
     let run = |k: usize, x, v, rho, e, p, (half, h)| f(KickChunk { start: k * CHUNK, x, v, rho, e, p, half, h });
@@ -782,9 +781,9 @@ where
                 .zip(e.par_chunks_mut(CHUNK))
                 .zip(p.par_chunks_mut(CHUNK))
                 .zip(half.par_chunks_mut(CHUNK).zip(h.par_chunks(CHUNK)))
-                .zip(flags.par_iter_mut())
+                .zip(summaries.par_iter_mut())
                 .enumerate()
-                .for_each(|(k, ((((((x, v), rho), e), p), hh), flag))| *flag = run(k, x, v, rho, e, p, hh));
+                .for_each(|(k, ((((((x, v), rho), e), p), hh), summary))| *summary = run(k, x, v, rho, e, p, hh));
         }
         _ => {
             x.chunks_mut(CHUNK)
@@ -793,12 +792,12 @@ where
                 .zip(e.chunks_mut(CHUNK))
                 .zip(p.chunks_mut(CHUNK))
                 .zip(half.chunks_mut(CHUNK).zip(h.chunks(CHUNK)))
-                .zip(flags.iter_mut())
+                .zip(summaries.iter_mut())
                 .enumerate()
-                .for_each(|(k, ((((((x, v), rho), e), p), hh), flag))| *flag = run(k, x, v, rho, e, p, hh));
+                .for_each(|(k, ((((((x, v), rho), e), p), hh), summary))| *summary = run(k, x, v, rho, e, p, hh));
         }
     }
-    flags.iter().all(|c| c.physical)
+    summaries.iter().all(|c| c.physical)
 }
 
 /// The energy variable's rate of particle `i` as kept at its evaluation:
@@ -829,4 +828,39 @@ struct ChunkSummary<T> {
 #[inline(always)]
 fn cfl_min<T: Real>((h_min, s_min): (T, T), h: T, s: T) -> (T, T) {
     if s > T::zero() && (s_min == T::zero() || h * s_min < h_min * s) { (h, s) } else { (h_min, s_min) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cfl_min;
+
+    /// The claim `step_size` rests on: folding the per-chunk candidates in
+    /// chunk order gives the candidate of the serial fold over all particles,
+    /// ties (equal h/s) and particles without a signal included.
+    #[test]
+    fn chunk_merged_cfl_candidate_is_the_serial_one() {
+        // h/s ratios with ties across chunk boundaries and zero signals.
+        let hs: Vec<(f64, f64)> = (0..50)
+            .map(|i| {
+                let h = 1.0 + (i % 7) as f64 * 0.25;
+                let s = if i % 11 == 0 { 0.0 } else { 2.0 * h / (1.0 + (i % 5) as f64) };
+                (h, s)
+            })
+            .collect();
+        let serial = hs.iter().fold((0.0, 0.0), |acc, &(h, s)| cfl_min(acc, h, s));
+        for chunk in [1, 3, 7, 16, 50] {
+            let merged = hs
+                .chunks(chunk)
+                .map(|c| c.iter().fold((0.0, 0.0), |acc, &(h, s)| cfl_min(acc, h, s)))
+                .fold((0.0, 0.0), |acc, (h, s)| cfl_min(acc, h, s));
+            assert_eq!(merged, serial, "chunks of {chunk}");
+        }
+        assert!(serial.1 > 0.0);
+        // The ties are real: every index i = 0 (mod 5) with a signal has
+        // h/s = 1/2 exactly, with different h and s; the first of them
+        // (index 5: h = 2.25, s = 4.5; index 0 has no signal) is kept.
+        let best = serial.0 / serial.1;
+        assert!(hs.iter().filter(|&&(h, s)| s > 0.0 && h / s == best).count() > 1);
+        assert_eq!(serial, hs[5]);
+    }
 }

@@ -235,8 +235,10 @@ pub fn line_limiter_slopes<T: Real, L: LineLimiter<T>>(
     let line_slopes = &scratch.slopes;
     let ranks = stencil.neighbours.ranks();
     if line.order.as_ptr() == stencil.neighbours.sorted_order().as_ptr() && ranks.len() * fields == slopes.len() {
-        // The line is the neighbour search's sorted order: gather each
-        // particle's slopes from its rank, in chunks on all threads.
+        // The line is the neighbour search's sorted order (the contact
+        // scheme's case), whose inverse the search keeps: gather each
+        // particle's slopes from its rank, in chunks on all threads. Any
+        // other line (`Line` is public) is scattered by its own order.
         for_each_chunk_mut(stencil.execution, slopes, CHUNK * fields, |start, out| {
             let first = start / fields;
             for (k, row) in out.chunks_mut(fields).enumerate() {

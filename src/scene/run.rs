@@ -342,18 +342,18 @@ pub fn simulate(
                     boundary: AnyBoundary<f64>,
                     t_end: f64,
                     dt: TimeStep<f64>,
+                    exec: (Execution, Option<u64>, Method),
                     cfg: &'a RunConfig,
                     progress: &'a mut dyn FnMut(&StepInfo),
                 }
                 impl<K: Kernel<1>> LimiterVisitor for Run<'_, K> {
                     type Output = Result<RunOutcome, Error>;
                     fn visit<L: Limiter<1>>(self, limiter: L) -> Self::Output {
-                        let exec = (self.cfg.execution, self.cfg.max_steps, self.cfg.method);
                         let scheme = contact(self.kernel, limiter, self.cfg)?;
-                        go(scheme, self.sys, self.boundary, self.t_end, self.dt, exec, self.progress)
+                        go(scheme, self.sys, self.boundary, self.t_end, self.dt, self.exec, self.progress)
                     }
                 }
-                l.visit(Run { kernel, sys, boundary, t_end, dt, cfg, progress })
+                l.visit(Run { kernel, sys, boundary, t_end, dt, exec, cfg, progress })
             }
         }
     }

@@ -354,11 +354,8 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
                 });
             } else {
                 let solver = &self.solver;
-                if let Some(&first) = w.sides.first() {
-                    w.sides.resize(n_all, first);
-                } else {
-                    w.sides.extend((0..n_all).map(|i| solver.prepare(&gas, all.rho[i], all.p[i])));
-                }
+                // Sized with a placeholder side; every entry is overwritten below.
+                w.sides.resize(n_all, solver.prepare(&gas, T::one(), T::one()));
                 let slices = (&mut w.radius[..], &mut w.particles[..], &mut w.sides[..]);
                 for_each_chunk_triple_mut(exec, slices, CHUNK, |start, radii, records, sides| {
                     for k in 0..radii.len() {
