@@ -11,7 +11,7 @@
 //!   or a custom problem: `--left RHO,U,P --right RHO,U,P --gamma G --domain A,B --x0 X --t-end T`
 //! - `--n N`: about N particles (a named scene keeps its layout rule); `--t-end T`
 //! - `--scheme sph|sph-av|contact`, `--limiter none|minmod|weno5|weno5-ad`
-//! - `--lambda L --mu1 M`: contact SPH weights; `--reconstruction extent|contact-point`
+//! - `--lambda L --mu1 M`: contact SPH weights; `--reconstruction monotone|contact-point|extent`
 //! - `--kernel quintic|cubic`, `--h-factor ETA` ($h = \eta\, m/\rho$), `--h fixed|adaptive`
 //! - `--density summation|continuity`
 //! - `--dt DT`, `--cfl C`, or `--dt paper` (the paper's step where it gives one)

@@ -138,9 +138,10 @@ pub fn parse_with(args: &[String], allowed_extra: &[&str]) -> Result<Options, St
             }
             "--reconstruction" => {
                 config.reconstruction = match value.as_str() {
-                    "extent" => Reconstruction::OwnExtent,
+                    "monotone" => Reconstruction::Monotone,
                     "contact-point" => Reconstruction::ContactPoint,
-                    _ => return Err(format!("--reconstruction: unknown `{value}` (extent|contact-point)")),
+                    "extent" => Reconstruction::OwnExtent,
+                    _ => return Err(format!("--reconstruction: unknown `{value}` (monotone|contact-point|extent)")),
                 }
             }
             "--out" => out = Some(value.clone()),

@@ -34,11 +34,13 @@ use nalgebra::SVector;
 /// radii, $x_A = x_i + (x_j - x_i)\, R_i/(R_i + R_j)$, with $R = m/(2\rho)$ in 1D
 /// (the radius of the $D$-ball of volume $m/\rho$ in general). Each side's
 /// density, pressure and normal velocity is the Taylor expansion (eq. 3.8) of
-/// its particle towards $A_{ij}$ (how far: [`Reconstruction`]), then bounded
-/// to the interval between the two particles' values: the reconstruction never
-/// makes a new extremum between the pair, and density and pressure stay
-/// positive by construction, so the solver never sees an unphysical state.
-/// For linear data the bound is inactive. Bounded states can still separate
+/// its particle towards $A_{ij}$, then bounded to the interval between the two
+/// particles' values, by default more tightly to the interval between its
+/// particle's value and the pair's linear interpolant at $A_{ij}$ (how far and
+/// how bounded: [`Reconstruction`]): the reconstruction never makes a new
+/// extremum between the pair, and density and pressure stay positive by
+/// construction, so the solver never sees an unphysical state. For linear
+/// data the bounds are inactive. Bounded states can still separate
 /// faster than their rarefactions fill the gap: such a pair is solved again
 /// from the particles' own states, and what then still generates vacuum is
 /// handled as [`VacuumTreatment`] says.
@@ -72,26 +74,43 @@ pub struct ContactSph<
 }
 
 /// How far each particle's Taylor expansion (eq. 3.8) reaches towards the
-/// contact point $A_{ij}$ of a pair.
+/// contact point $A_{ij}$ of a pair, and how the result is bounded.
 ///
 /// Eq. 3.7 holds on the particle's own extent, $(x_{s-1/2}, x_{s+1/2})$, while
-/// $A_{ij}$ of a distant partner lies beyond it. The two readings differ:
+/// $A_{ij}$ of a distant partner lies beyond it. Every reading bounds each side
+/// to the interval between the two particles' values, so it makes no new
+/// extremum between the pair. Measured on the paper's scenes and Toro's tests
+/// (`docs/method.md`, section 1): [`Monotone`](Reconstruction::Monotone) has
+/// the lowest errors on every one, [`ContactPoint`](Reconstruction::ContactPoint)
+/// is the only second-order reading on smooth flow.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Reconstruction {
-    /// To $A_{ij}$, but at most the particle's radius: for a distant partner
-    /// the state at the edge of the particle's extent. The Riemann jump of a
-    /// distant pair then keeps a first-order part on smooth data, which damps
-    /// the oscillations at discontinuities: the density's total variation on
-    /// T41 is 1.03 to 1.06 times the exact one against 1.09 to 1.17 with
-    /// [`ContactPoint`](Reconstruction::ContactPoint) (`docs/validation.md`).
-    /// The scheme is then first order on smooth flow.
+    /// All the way to $A_{ij}$, each side then bounded between its particle's
+    /// value and the pair's linear interpolant at $A_{ij}$,
+    /// $q_i + \frac{R_i}{R_i + R_j}(q_j - q_i)$. The two intervals meet there,
+    /// so the reconstructed states keep the order of the particles' values:
+    /// the Riemann jump keeps its sign and is never larger than the
+    /// particles' jump, and a distant pair can never anti-diffuse. On linear
+    /// data the bound is inactive; at a smooth extremum or strong curvature
+    /// it clips, so the scheme is first order on smooth flow, as with
+    /// [`OwnExtent`](Reconstruction::OwnExtent). T42, limiter 2: L1(rho)
+    /// 1.84e-3 against 2.46e-3 with `OwnExtent` and 2.65e-3 with
+    /// `ContactPoint`, at the lowest total variation of the three.
     #[default]
-    OwnExtent,
-    /// All the way to $A_{ij}$: the jump vanishes to second order on smooth
-    /// data for every pair, and the scheme converges at second order on a
-    /// smooth sound wave (given enough neighbours for the kernel sums,
-    /// $\eta \gtrsim 2$), at the price of more ringing at discontinuities.
+    Monotone,
+    /// All the way to $A_{ij}$, bounded by the two particles' values only:
+    /// the jump vanishes to second order on smooth data for every pair, and
+    /// the scheme converges at second order on a smooth sound wave (given
+    /// enough neighbours for the kernel sums, $\eta \gtrsim 2$), at the price
+    /// of more ringing at discontinuities (T41's density total variation
+    /// 1.08 to 1.14 times the exact one against 1.03 to 1.05).
     ContactPoint,
+    /// To $A_{ij}$, but at most the particle's radius: for a distant partner
+    /// the state at the edge of the particle's extent (eq. 3.7 read
+    /// literally). The Riemann jump of a distant pair keeps a first-order
+    /// part on smooth data, which damps oscillations; first order on smooth
+    /// flow.
+    OwnExtent,
 }
 
 /// What a pair does whose Riemann problem generates vacuum, i.e. whose
@@ -372,7 +391,8 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
         }
         let w = &mut self.work;
         let (particles, sides, slopes) = (&w.particles, &w.sides, &w.slopes);
-        let to_contact_point = self.reconstruction == Reconstruction::ContactPoint;
+        let own_extent = self.reconstruction == Reconstruction::OwnExtent;
+        let monotone = self.reconstruction == Reconstruction::Monotone;
         let solver = &self.solver;
         let (lambda, mu1, mu2) = (self.weights.lambda, self.weights.mu1, self.weights.mu2());
         let continuity = self.density == DensityMode::Continuity;
@@ -391,26 +411,26 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
                 let (r, e) = separation(&d);
                 let (ui, uj) = (a.v.dot(&e), b.v.dot(&e));
                 let contact = if L::NEEDS_SLOPES {
-                    // Taylor expansion of each particle towards A_ij (eq. 3.8), over
-                    // at most its own radius unless asked to reach A_ij itself,
-                    // bounded between the pair's values.
-                    let r_over = r / (a.radius + b.radius);
-                    let (reach_i, reach_j) = (a.radius * r_over, b.radius * r_over);
-                    let to_a_i = e * if to_contact_point { reach_i } else { reach_i.min(a.radius) };
-                    let to_a_j = -e * if to_contact_point { reach_j } else { reach_j.min(b.radius) };
+                    // Taylor expansion of each particle towards A_ij (eq. 3.8), as far
+                    // as the reconstruction says, then bounded (`Reconstruction`).
+                    let inv_sum = T::one() / (a.radius + b.radius);
+                    let share_i = a.radius * inv_sum;
+                    let (reach_i, reach_j) = (r * share_i, r * b.radius * inv_sum);
+                    let to_a_i = e * if own_extent { reach_i.min(a.radius) } else { reach_i };
+                    let to_a_j = -e * if own_extent { reach_j.min(b.radius) } else { reach_j };
+                    let meet = |qi: T, qj: T| monotone.then(|| qi + share_i * (qj - qi));
+                    let states = |xl: T, xr: T, qi: T, qj: T| pair_states(xl, xr, qi, qj, meet(qi, qj));
                     let (si, sj) = (&slopes[i * nf..(i + 1) * nf], &slopes[j * nf..(j + 1) * nf]);
-                    let rho_l = bounded(a.rho + si[RHO].dot(&to_a_i), a.rho, b.rho);
-                    let rho_r = bounded(b.rho + sj[RHO].dot(&to_a_j), a.rho, b.rho);
-                    let p_l = bounded(a.p + si[P].dot(&to_a_i), a.p, b.p);
-                    let p_r = bounded(b.p + sj[P].dot(&to_a_j), a.p, b.p);
+                    let (rho_l, rho_r) =
+                        states(a.rho + si[RHO].dot(&to_a_i), b.rho + sj[RHO].dot(&to_a_j), a.rho, b.rho);
+                    let (p_l, p_r) = states(a.p + si[P].dot(&to_a_i), b.p + sj[P].dot(&to_a_j), a.p, b.p);
                     let mut du_l = T::zero();
                     let mut du_r = T::zero();
                     for k in 0..D {
                         du_l += e[k] * si[V + k].dot(&to_a_i);
                         du_r += e[k] * sj[V + k].dot(&to_a_j);
                     }
-                    let u_l = bounded(ui + du_l, ui, uj);
-                    let u_r = bounded(uj + du_r, ui, uj);
+                    let (u_l, u_r) = states(ui + du_l, uj + du_r, ui, uj);
                     let left = solver.prepare(&gas, rho_l, p_l);
                     let right = solver.prepare(&gas, rho_r, p_r);
                     match solver.contact(&gas, &left, u_l, &right, u_r) {
@@ -450,5 +470,53 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
                 Ok((to_i, to_j))
             },
         )
+    }
+}
+
+/// The two sides' reconstructed states `xl` (of particle $i$, value `qi`) and
+/// `xr` (of $j$, value `qj`), each bounded between its particle's value and
+/// `meet`, the pair's linear interpolant at $A_{ij}$
+/// ([`Reconstruction::Monotone`]), or without it the other particle's value.
+/// Both sides share one `meet`, so bounded states cannot cross.
+#[inline(always)]
+fn pair_states<T: Real>(xl: T, xr: T, qi: T, qj: T, meet: Option<T>) -> (T, T) {
+    let (far_l, far_r) = match meet {
+        Some(m) => (m, m),
+        None => (qj, qi),
+    };
+    (bounded(xl, qi, far_l), bounded(xr, qj, far_r))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pair_states;
+
+    #[test]
+    fn monotone_states_keep_the_particles_order_and_linear_data() {
+        let values: [f64; 6] = [-2.0, -0.5, 0.0, 0.3, 1.0, 4.0];
+        let shares: [f64; 4] = [0.1, 0.25, 0.5, 0.8];
+        let trials: [f64; 8] = [-10.0, -1.0, -0.2, 0.0, 0.4, 0.9, 2.5, 10.0];
+        for &qi in &values {
+            for &qj in &values {
+                for &s in &shares {
+                    let meet = qi + s * (qj - qi);
+                    for &xl in &trials {
+                        for &xr in &trials {
+                            let (l, r) = pair_states(xl, xr, qi, qj, Some(meet));
+                            // Never a reversed jump, never a larger one, each side on its part.
+                            assert!((r - l) * (qj - qi) >= 0.0, "{qi} {qj} {s}: {l} {r}");
+                            assert!((r - l).abs() <= (qj - qi).abs());
+                            assert!((l - qi) * (meet - l) >= 0.0 && (r - qj) * (meet - r) >= 0.0);
+                            // Without the interpolant: each side between the two values.
+                            let (l, r) = pair_states(xl, xr, qi, qj, None);
+                            let (lo, hi) = (qi.min(qj), qi.max(qj));
+                            assert!((lo..=hi).contains(&l) && (lo..=hi).contains(&r));
+                        }
+                    }
+                    // Linear data: both expansions reach the interpolant; untouched.
+                    assert_eq!(pair_states(meet, meet, qi, qj, Some(meet)), (meet, meet));
+                }
+            }
+        }
     }
 }

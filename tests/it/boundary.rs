@@ -458,6 +458,23 @@ fn acoustic_wave_convergence_rates() {
     assert!(best >= 1.5, "best limiter with the contact-point reconstruction: rate {best}");
 }
 
+#[test]
+fn acoustic_wave_monotone_is_no_worse_than_own_extent() {
+    // The monotone bound clips where the data curve, so on smooth flow it is
+    // not second order; it must still be at least as accurate as the own
+    // extent reading. Measured (eta 1.2, N = 100 / 800): minmod 1.19e-6 /
+    // 2.17e-7 against 3.17e-6 / 4.36e-7; weno5 1.04e-6 / 4.38e-7 against
+    // 3.08e-6 / 4.34e-7; weno5-ad 1.09e-6 / 4.54e-7 against 3.08e-6 / 4.34e-7
+    // (from N = 800 on both approach a common floor of about 2e-7).
+    for l in [LimiterChoice::Minmod, LimiterChoice::Weno5, LimiterChoice::Weno5Ad] {
+        let (m1, m2, _) = acoustic_rate(l, Reconstruction::Monotone, 1.2);
+        let (o1, o2, _) = acoustic_rate(l, Reconstruction::OwnExtent, 1.2);
+        eprintln!("acoustic {}: monotone {m1:.3e} -> {m2:.3e}, own extent {o1:.3e} -> {o2:.3e}", l.name());
+        assert!(m1 < 0.5 * o1, "{}: N = 100 monotone {m1:.3e}, own extent {o1:.3e}", l.name());
+        assert!(m2 < 1.1 * o2, "{}: N = 800 monotone {m2:.3e}, own extent {o2:.3e}", l.name());
+    }
+}
+
 // ---------------------------------------------------------------------------
 // Configurations a boundary cannot handle.
 
