@@ -20,7 +20,7 @@
 //!    reference at N = 400 and 1600 (800 with `--quick`), and the
 //!    self-convergence table of the default limiter (N against 4N);
 //! 4. the periodic sound wave: L1 density errors at N = 100 to 800 and the
-//!    rates, for every limiter, with the default reconstruction (own extent,
+//!    rates, for every limiter, with the own-extent reconstruction (
 //!    $\eta = 1.2$) and the contact-point reconstruction ($\eta = 2$).
 //!
 //! Writes `wc_density.svg` (density of each limiter against the grid

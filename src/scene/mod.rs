@@ -283,11 +283,11 @@ impl ShockTube {
 
 /// The default $\eta$ in $h = \eta\, m/\rho$ (quintic kernel: a support of
 /// $3.6$ particle spacings). Measured with limiter 1 (`docs/validation.md`):
-/// $\eta = 1$ has lower L1(rho) on T41 and T45 (by 28 % and 21 %) but lets
-/// T42's density oscillate (total variation 1.29 times the exact, against
-/// 1.16), and from 1.5 up every error grows (T42: 4.3e-3 at 1.5 against
-/// 2.6e-3); 1.2 is the smallest of the values measured (1, 1.2, 1.5, 2)
-/// without that oscillation.
+/// $\eta = 1$ has lower L1(rho) on T41 and T45 (by 15 % and 18 %) but lets
+/// T42's density oscillate (total variation 1.30 times the exact, against
+/// 1.16) at a higher T42 error, and from 1.5 up every error grows (T42:
+/// 3.2e-3 at 1.5 against 2.0e-3); wider kernels lower T42's total variation
+/// only by letting particles pair at its contact.
 pub const DEFAULT_H_FACTOR: f64 = 1.2;
 
 /// `f64` view of a 1D system's fluid: positions and primitive states, sorted by position.
