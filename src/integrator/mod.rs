@@ -67,8 +67,14 @@ use nalgebra::SVector;
 pub enum TimeStep<T: Real = f64> {
     /// A constant step (the paper's runs).
     Fixed(T),
-    /// $\Delta t = C \min_i h_i / v^{sig}_i$, with $v^{sig}_i$ the largest
-    /// signal speed over particle $i$'s pairs, $c_i + c_j + 3 \max(0, -v_{ij} \cdot \hat x_{ij})$.
+    /// $\Delta t = C \min_i \min\big(h_i / v^{sig}_i,\; e_i / \max(0, -de_i/dt)\big)$,
+    /// with $v^{sig}_i$ the largest signal speed over particle $i$'s pairs,
+    /// $c_i + c_j + 3 \max(0, -v_{ij} \cdot \hat x_{ij})$. The second bound
+    /// (only for a particle whose internal energy falls) keeps one step from
+    /// spending more than the fraction $C$ of a particle's internal energy:
+    /// the signal speed of a gas expanding into vacuum tends to zero and
+    /// would not limit its expansion. It binds only there; on the paper's
+    /// scenes the steps are the signal speeds'.
     Cfl(T),
 }
 
@@ -427,14 +433,15 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         let dt = match self.time_step {
             TimeStep::Fixed(dt) => dt,
             TimeStep::Cfl(courant) => {
-                // The smallest h / v_sig over particles with a signal (see
-                // `cfl_min`): from the candidates leapfrog's second kick left
+                // The smallest h / v_sig or e / (-de/dt) over the particles
+                // (see `step_candidate`): from the candidates leapfrog's second kick left
                 // per chunk, merged in chunk order, or from a pass over all.
                 let (h_min, s_min) = if self.cfl_kept {
                     self.chunks.iter().fold((T::zero(), T::zero()), |acc, c| cfl_min(acc, c.h_min, c.s_min))
                 } else {
-                    let pairs = self.rates.iter().zip(sys.smoothing_lengths());
-                    pairs.fold((T::zero(), T::zero()), |acc, (r, &h)| cfl_min(acc, h, r.signal))
+                    let n = sys.len();
+                    let particles = self.rates.iter().zip(&sys.h[..n]).zip(&sys.e[..n]);
+                    particles.fold((T::zero(), T::zero()), |acc, ((r, &h), &e)| step_candidate(acc, h, e, r))
                 };
                 if s_min > T::zero() { courant * h_min / s_min } else { T::zero() }
             }
@@ -525,15 +532,15 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             for k in 0..c.x.len() {
                 let i = c.start + k;
                 let r = &rates[i];
-                if keep_cfl {
-                    cfl = cfl_min(cfl, c.h[k], r.signal);
-                }
                 let h = &c.half[k];
                 c.v[k] = h.v + r.dv * half_dt;
                 if continuity {
                     c.rho[k] = h.rho + r.drho * half_dt;
                 }
                 c.e[k] = energy.internal(h.y + half_dt * kept_rate(energy, r, energy_rate, i), &c.v[k]);
+                if keep_cfl {
+                    cfl = step_candidate(cfl, c.h[k], c.e[k], r);
+                }
                 c.p[k] = gas.pressure(c.rho[k], c.e[k]);
                 ok &= physical(&c.x[k], &c.v[k], c.rho[k], c.e[k]);
             }
@@ -828,6 +835,15 @@ struct ChunkSummary<T> {
 #[inline(always)]
 fn cfl_min<T: Real>((h_min, s_min): (T, T), h: T, s: T) -> (T, T) {
     if s > T::zero() && (s_min == T::zero() || h * s_min < h_min * s) { (h, s) } else { (h_min, s_min) }
+}
+
+/// [`cfl_min`] with particle $i$'s two bounds of [`TimeStep::Cfl`]: the
+/// signal one $h_i / v^{sig}_i$, then, if its internal energy falls, the
+/// energy one $e_i / (-de_i/dt)$ (as the pair $(e_i, -de_i/dt)$).
+#[inline(always)]
+fn step_candidate<const D: usize, T: Real>(acc: (T, T), h: T, e: T, r: &Rates<D, T>) -> (T, T) {
+    let acc = cfl_min(acc, h, r.signal);
+    if r.de < T::zero() { cfl_min(acc, e, -r.de) } else { acc }
 }
 
 #[cfg(test)]

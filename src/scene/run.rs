@@ -212,7 +212,7 @@ pub struct RunConfig {
 }
 
 /// The default Courant number of the scenes, $C$ in
-/// $\Delta t = C \min_i h_i / v^{sig}_i$ ([`TimeStep::Cfl`]).
+/// $\Delta t = C \min_i h_i / v^{sig}_i$ (and the energy bound of [`TimeStep::Cfl`]).
 ///
 /// The signal speed $v^{sig}$ of a pair is $c_i + c_j$ plus three times the
 /// approach speed, about twice a grid code's $|u| + c$, and $h = \eta\,

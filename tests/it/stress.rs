@@ -321,6 +321,40 @@ fn vacuum_generating_pairs_separate_or_are_refused() {
     }
 }
 
+/// Gas thinning into vacuum keeps a positive pressure at the vacuum's centre,
+/// with every limiter. The signal speed there tends to zero, so the signal
+/// bound alone let one step spend more than a centre particle's internal
+/// energy: these tubes (from the stress example's vacuum family) stopped
+/// with `NonPhysical` at particle 49 or 50 with limiter 2, the first at
+/// t = 0.17, before `TimeStep::Cfl` also bounded the step by $e/(-de/dt)$.
+#[test]
+fn gas_thinning_into_vacuum_keeps_a_positive_pressure() {
+    let tubes = [
+        Problem::new(
+            5.0 / 3.0,
+            Primitive::new(0.5990206014229702, -9.167377897816866, 2.248064238506519),
+            Primitive::new(0.02995514116556403, 6.028453576113508, 0.04861383717608073),
+        ),
+        Problem::new(
+            5.0 / 3.0,
+            Primitive::new(1.8018714981714699, -2.3279019672729735, 0.24271778467032248),
+            Primitive::new(15.49893867945064, 8.126508958813593, 25.442419328534235),
+        ),
+    ];
+    for tube in tubes {
+        assert!(tube.generates_vacuum());
+        for l in LimiterChoice::ALL {
+            let boundary = DummyParticles::new(0.0, 1.0).unwrap();
+            match run_contact(l, boundary, system(&tube), TimeStep::Cfl(CFL), TUBE_STEPS) {
+                Outcome::Finished(sys) => {
+                    assert!(sys.densities().iter().chain(sys.pressures()).all(|v| v.is_finite() && *v > 0.0));
+                }
+                other => panic!("{tube} with {}: {other:?}", l.name()),
+            }
+        }
+    }
+}
+
 /// The tube strategy covers what it claims: the extremes of each ratio and of the jump occur.
 #[test]
 fn random_tube_strategy_reaches_its_extremes() {
