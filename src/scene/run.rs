@@ -219,9 +219,9 @@ pub struct RunConfig {
 /// m/\rho$ is $1.2$ particle spacings: $C = 0.8$ is an acoustic Courant
 /// number $c\,\Delta t/\Delta x$ of about 0.5. Bisection (`examples/cfl_sweep.rs`,
 /// `docs/performance.md`) finds every contact variant stable on the paper's
-/// tests with the default leapfrog up to $C \ge 1.52$ (T41 with limiter 1 is
-/// the tightest; with SSP-RK2, $C \ge 1.63$); 0.8 keeps a factor 1.9 from the
-/// tightest limit.
+/// tests with the default leapfrog up to $C \ge 1.48$ (T41 with limiter 1 is
+/// the tightest; with SSP-RK2, $C \ge 1.63$, measured with the own-extent
+/// reconstruction); 0.8 keeps a factor 1.85 from the tightest limit.
 pub const DEFAULT_CFL: f64 = 0.8;
 
 impl Default for RunConfig {
