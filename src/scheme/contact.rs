@@ -81,8 +81,10 @@ pub struct ContactSph<
 /// to the interval between the two particles' values, so it makes no new
 /// extremum between the pair. Measured on the paper's scenes and Toro's tests
 /// (`docs/method.md`, section 1): [`Monotone`](Reconstruction::Monotone) has
-/// the lowest errors on every one, [`ContactPoint`](Reconstruction::ContactPoint)
-/// is the only second-order reading on smooth flow.
+/// the lowest errors and oscillations on the shock tubes (T41, T42, Toro 1
+/// and 2), [`ContactPoint`](Reconstruction::ContactPoint) the lowest errors
+/// on the blast waves (T44, T45: 3 to 11 % below `Monotone`) and is the only
+/// second-order reading on smooth flow.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Reconstruction {
     /// All the way to $A_{ij}$, each side then bounded between its particle's
@@ -93,9 +95,10 @@ pub enum Reconstruction {
     /// particles' jump, and a distant pair can never anti-diffuse. On linear
     /// data the bound is inactive; at a smooth extremum or strong curvature
     /// it clips, so the scheme is first order on smooth flow, as with
-    /// [`OwnExtent`](Reconstruction::OwnExtent). T42, limiter 2: L1(rho)
-    /// 1.84e-3 against 2.46e-3 with `OwnExtent` and 2.65e-3 with
-    /// `ContactPoint`, at the lowest total variation of the three.
+    /// [`OwnExtent`](Reconstruction::OwnExtent), though at least as accurate
+    /// (a third of its error on a coarse sound wave, the same on a fine one).
+    /// T42, limiter 2: L1(rho) 1.84e-3 against 2.46e-3 with `OwnExtent` and
+    /// 2.65e-3 with `ContactPoint`, at the lowest total variation of the three.
     #[default]
     Monotone,
     /// All the way to $A_{ij}$, bounded by the two particles' values only:
@@ -103,7 +106,7 @@ pub enum Reconstruction {
     /// the scheme converges at second order on a smooth sound wave (given
     /// enough neighbours for the kernel sums, $\eta \gtrsim 2$), at the price
     /// of more ringing at discontinuities (T41's density total variation
-    /// 1.08 to 1.14 times the exact one against 1.03 to 1.05).
+    /// 1.08 to 1.15 times the exact one against 1.05 with `Monotone`).
     ContactPoint,
     /// To $A_{ij}$, but at most the particle's radius: for a distant partner
     /// the state at the edge of the particle's extent (eq. 3.7 read
