@@ -436,14 +436,14 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 // The smallest h / v_sig or e / (-de/dt) over the particles
                 // (see `step_candidate`): from the candidates leapfrog's second kick left
                 // per chunk, merged in chunk order, or from a pass over all.
-                let (h_min, s_min) = if self.cfl_kept {
-                    self.chunks.iter().fold((T::zero(), T::zero()), |acc, c| cfl_min(acc, c.h_min, c.s_min))
+                let (num, den) = if self.cfl_kept {
+                    self.chunks.iter().fold((T::zero(), T::zero()), |acc, c| cfl_min(acc, c.step.0, c.step.1))
                 } else {
                     let n = sys.len();
                     let particles = self.rates.iter().zip(&sys.h[..n]).zip(&sys.e[..n]);
                     particles.fold((T::zero(), T::zero()), |acc, ((r, &h), &e)| step_candidate(acc, h, e, r))
                 };
-                if s_min > T::zero() { courant * h_min / s_min } else { T::zero() }
+                if den > T::zero() { courant * num / den } else { T::zero() }
             }
         };
         let dt = if to_f64(dt) > limit { lit(limit) } else { dt };
@@ -506,7 +506,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 c.e[k] = energy.internal(y + dy * dt, &c.v[k]);
                 ok &= physical(&c.x[k], &c.v[k], c.rho[k], c.e[k]);
             }
-            ChunkSummary { physical: ok, h_min: T::zero(), s_min: T::zero() }
+            ChunkSummary { physical: ok, step: (T::zero(), T::zero()) }
         });
         self.cfl_kept = false;
         self.check_if(all_physical, sys, t)?;
@@ -544,7 +544,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 c.p[k] = gas.pressure(c.rho[k], c.e[k]);
                 ok &= physical(&c.x[k], &c.v[k], c.rho[k], c.e[k]);
             }
-            ChunkSummary { physical: ok, h_min: cfl.0, s_min: cfl.1 }
+            ChunkSummary { physical: ok, step: cfl }
         });
         self.cfl_kept = keep_cfl;
         self.check_if(all_physical, sys, t1)?;
@@ -774,7 +774,7 @@ where
     F: Fn(KickChunk<'_, D, T>) -> ChunkSummary<T> + Sync + Send,
 {
     let n = sys.len();
-    summaries.resize(n.div_ceil(CHUNK), ChunkSummary { physical: true, h_min: T::zero(), s_min: T::zero() });
+    summaries.resize(n.div_ceil(CHUNK), ChunkSummary { physical: true, step: (T::zero(), T::zero()) });
     let (x, v, rho) = (&mut sys.x[..n], &mut sys.v[..n], &mut sys.rho[..n]);
     let (e, p, half, h) = (&mut sys.e[..n], &mut sys.p[..n], &mut half[..n], &sys.h[..n]);
     let run = |k: usize, x, v, rho, e, p, (half, h)| f(KickChunk { start: k * CHUNK, x, v, rho, e, p, half, h });
@@ -819,22 +819,23 @@ fn kept_rate<const D: usize, T: Real>(energy: EnergyVariable, r: &Rates<D, T>, k
 }
 
 /// What a kick found in one chunk: whether every particle is [`physical`],
-/// and the chunk's CFL candidate (see [`cfl_min`]; zeros when not kept).
+/// and the chunk's step candidate, the pair $(a, b)$ of its smallest bound
+/// $a/b$ of [`TimeStep::Cfl`] (see [`step_candidate`]; zeros when not kept).
 #[derive(Clone, Copy, Debug)]
 struct ChunkSummary<T> {
     physical: bool,
-    h_min: T,
-    s_min: T,
+    step: (T, T),
 }
 
-/// The running CFL candidate `(h, s)` with the smallest $h/s$ over particles
-/// with a signal $s > 0$, updated with one more: compared by cross products
-/// ($h\, s_{min} < h_{min}\, s$) so that only the final one is divided. In
-/// index order it keeps the first of equal ratios, so merging chunk
-/// candidates in chunk order gives the serial loop's choice.
+/// The running step candidate `(a, b)` with the smallest $a/b$ over the
+/// bounds with $b > 0$ (a smoothing length over a signal speed, or an energy
+/// over its rate of fall), updated with one more: compared by cross products
+/// ($h\, b < a\, s$) so that only the final one is divided. In index order it
+/// keeps the first of equal ratios, so merging chunk candidates in chunk
+/// order gives the serial loop's choice.
 #[inline(always)]
-fn cfl_min<T: Real>((h_min, s_min): (T, T), h: T, s: T) -> (T, T) {
-    if s > T::zero() && (s_min == T::zero() || h * s_min < h_min * s) { (h, s) } else { (h_min, s_min) }
+fn cfl_min<T: Real>((a, b): (T, T), h: T, s: T) -> (T, T) {
+    if s > T::zero() && (b == T::zero() || h * b < a * s) { (h, s) } else { (a, b) }
 }
 
 /// [`cfl_min`] with particle $i$'s two bounds of [`TimeStep::Cfl`]: the
