@@ -11,6 +11,11 @@
 //! scenes relative to the conservative weights (lambda = 0, mu1 = 1). Other
 //! shock-tube flags (--h-factor, --cfl, --kernel, --boundary, ...) apply to
 //! every run.
+//!
+//! The conservative weights run first; every other run of a scene may take at
+//! most ten times their steps and is reported as "stalled" beyond that. (The
+//! non-conservative corners, mu1 = 0 on the blast wave, would otherwise creep
+//! towards the end time with ever smaller steps for hours.)
 
 #[path = "support/cli.rs"]
 mod cli;
@@ -46,6 +51,8 @@ fn main() {
         .collect();
     let grid = [0.0, 0.25, 0.5, 0.75, 1.0];
     let mut reference: Option<Vec<f64>> = None;
+    // Steps of each scene's conservative run, to cap the others at ten times.
+    let mut reference_steps: Vec<Option<u64>> = vec![None; scenes.len()];
     print!("{:>6} {:>5}", "lambda", "mu1");
     for s in &scenes {
         print!(" {:>10} {:>6}", format!("{}", s.name), "TV");
@@ -59,11 +66,19 @@ fn main() {
             cfg.weights = Weights::new(lambda, mu1).expect("grid weights are valid");
             let mut l1 = Vec::new();
             print!("{lambda:>6} {mu1:>5}");
-            for s in &scenes {
+            for (k, s) in scenes.iter().enumerate() {
+                cfg.max_steps = reference_steps[k].map(|n| 10 * n);
                 match s.run(&cfg, &mut |_| {}) {
                     Ok(r) => {
                         print!(" {:>10.3e} {:>6.3}", r.window.rho, r.tv_ratio);
                         l1.push(r.window.rho);
+                        if reference_steps[k].is_none() {
+                            reference_steps[k] = Some(r.outcome.steps);
+                        }
+                    }
+                    Err(contact_sph::Error::Step(contact_sph::StepError::StepLimit { .. })) => {
+                        print!(" {:>10} {:>6}", "stalled", "-");
+                        l1.push(f64::NAN);
                     }
                     Err(_) => {
                         print!(" {:>10} {:>6}", "failed", "-");
