@@ -13,7 +13,8 @@
 //! every run.
 //!
 //! The conservative weights run first; every other run of a scene may take at
-//! most ten times their steps and is reported as "stalled" beyond that. (The
+//! most ten times their steps (no cap if they failed) and is reported as
+//! "stalled" beyond that. (The
 //! non-conservative corners, mu1 = 0 on the blast wave, would otherwise creep
 //! towards the end time with ever smaller steps for hours.)
 
@@ -72,7 +73,7 @@ fn main() {
                     Ok(r) => {
                         print!(" {:>10.3e} {:>6.3}", r.window.rho, r.tv_ratio);
                         l1.push(r.window.rho);
-                        if reference_steps[k].is_none() {
+                        if lambda == 0.0 && mu1 == 1.0 {
                             reference_steps[k] = Some(r.outcome.steps);
                         }
                     }

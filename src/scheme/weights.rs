@@ -26,8 +26,8 @@ use crate::real::{Real, to_f64};
 /// # Choosing
 /// Measured over the grid $\lambda, \mu_1 \in \{0, 0.25, \dots, 1\}$ on the
 /// paper's tests (`weight_study` example, table in `docs/method.md`): any
-/// $\mu_1 < 1$ multiplies the blast waves' errors by 20 or more; $\lambda$
-/// between 0.25 and 0.5 lowers the shock tubes' errors (T42, limiter 2: 17 %)
+/// $\mu_1 < 1$ multiplies the blast waves' errors by 10 or more; $\lambda$
+/// between 0.25 and 0.5 lowers the shock tubes' errors (T42, limiter 2: 17 to 19 %)
 /// but the momentum it injects where the pressure jumps strongly costs the
 /// blast waves 2.3 to 3 times their error (T44, T45 at $\lambda = 0.5$). The
 /// default is [`Weights::conservative`].
