@@ -849,7 +849,8 @@ fn step_candidate<const D: usize, T: Real>(acc: (T, T), h: T, e: T, r: &Rates<D,
 
 #[cfg(test)]
 mod tests {
-    use super::cfl_min;
+    use super::{cfl_min, step_candidate};
+    use crate::scheme::Rates;
 
     /// The claim `step_size` rests on: folding the per-chunk candidates in
     /// chunk order gives the candidate of the serial fold over all particles,
@@ -879,5 +880,42 @@ mod tests {
         let best = serial.0 / serial.1;
         assert!(hs.iter().filter(|&&(h, s)| s > 0.0 && h / s == best).count() > 1);
         assert_eq!(serial, hs[5]);
+    }
+
+    /// The same through `step_candidate`, which the kicks and the serial pass
+    /// call: with energy bounds among the signal ones (some winning, some
+    /// rising energies that must be skipped), chunk merging still gives the
+    /// serial candidate.
+    #[test]
+    fn chunk_merged_step_candidate_is_the_serial_one() {
+        let particles: Vec<(f64, f64, Rates<1, f64>)> = (0..60)
+            .map(|i| {
+                let h = 1.0 + (i % 7) as f64 * 0.25;
+                let signal = if i % 11 == 0 { 0.0 } else { 2.0 * h / (1.0 + (i % 5) as f64) };
+                // Falling energies with e / (-de) from 0.2 to 3, and rising ones.
+                let de = if i % 3 == 0 { -(1.0 + (i % 4) as f64) } else { 0.5 };
+                let e = 0.2 + (i % 13) as f64 * 0.2;
+                (h, e, Rates { de, signal, ..Rates::default() })
+            })
+            .collect();
+        let fold = |ps: &[(f64, f64, Rates<1, f64>)]| {
+            ps.iter().fold((0.0, 0.0), |acc, (h, e, r)| step_candidate(acc, *h, *e, r))
+        };
+        let serial = fold(&particles);
+        // An energy bound wins here (the signal bounds are 1/2 at the least).
+        assert!(serial.0 / serial.1 < 0.5, "{serial:?}");
+        let smallest = particles
+            .iter()
+            .flat_map(|(h, e, r)| {
+                let signal = (r.signal > 0.0).then(|| h / r.signal);
+                let energy = (r.de < 0.0).then(|| e / -r.de);
+                signal.into_iter().chain(energy)
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(serial.0 / serial.1, smallest);
+        for chunk in [1, 4, 9, 16, 60] {
+            let merged = particles.chunks(chunk).map(fold).fold((0.0, 0.0), |acc, (a, b)| cfl_min(acc, a, b));
+            assert_eq!(merged, serial, "chunks of {chunk}");
+        }
     }
 }
