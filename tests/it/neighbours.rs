@@ -1,5 +1,5 @@
-//! Neighbour search: the fast search (1D sorted sweep, 2D/3D cell list)
-//! against an all-pairs reference.
+//! Neighbour search: the fast search (1D sorted sweep, 2D/3D tree) against
+//! an all-pairs reference.
 //!
 //! - property tests in 1D, 2D and 3D on random particle sets with differing
 //!   $h$: spread out, clustered (dense clumps far apart, and one far-away
@@ -10,10 +10,10 @@
 //! - the same after moving the particles and updating the same `Neighbours`
 //!   again (the 1D insertion sort, and its fall-back to a full sort);
 //! - `Pair::w` and `Pair::dw` are the kernel at $(r_{ij}, (h_i + h_j)/2)$;
-//! - coincident particles give `ConfigError::CoincidentParticles`.
-//!
-//! The candidate counts of the cell list are private, so the linear-cost
-//! bound is not checked here.
+//! - coincident particles give `ConfigError::CoincidentParticles`;
+//! - in 2D and 3D the candidates tested per pair found stay within
+//!   four times the uniform lattices' where $h$ spans a factor 10 (a fine block inside
+//!   a coarse lattice), instead of growing as $10^D$.
 
 use contact_sph::error::Coincident;
 use contact_sph::particles::reference::brute_force_pairs;
@@ -379,4 +379,90 @@ fn lattice_pair_values() {
         // The closed form against the crate's kernel: rounding only.
         assert!((p.w - w(q)).abs() < 1e-15, "pair {p:?}: W = {}, closed form {}", p.w, w(q));
     }
+}
+
+/// The particles of `x` in Morton (Z) order, as the integrator keeps them:
+/// the tree's leaves are runs of consecutive particles.
+fn morton_sorted<const D: usize>(mut x: Vec<(SVector<f64, D>, f64)>, lo: f64, hi: f64) -> Vec<(SVector<f64, D>, f64)> {
+    let key = |p: &SVector<f64, D>| {
+        let mut k = 0u64;
+        for b in (0..20).rev() {
+            for d in 0..D {
+                let q = ((p[d] - lo) / (hi - lo) * (1 << 20) as f64) as u64;
+                k = (k << 1) | ((q >> b) & 1);
+            }
+        }
+        k
+    };
+    x.sort_by_key(|(p, _)| key(p));
+    x
+}
+
+/// A lattice of spacing `dx` over `[lo, hi)^D`, skipping `[a, b)^D` when given,
+/// each point with $h = \eta\, dx$.
+fn lattice<const D: usize>(
+    lo: f64,
+    hi: f64,
+    dx: f64,
+    eta: f64,
+    hole: Option<(f64, f64)>,
+) -> Vec<(SVector<f64, D>, f64)> {
+    let per_axis = ((hi - lo) / dx).round() as usize;
+    let mut out = Vec::new();
+    for flat in 0..per_axis.pow(D as u32) {
+        let mut rest = flat;
+        let x = SVector::<f64, D>::from_fn(|_, _| {
+            let k = rest % per_axis;
+            rest /= per_axis;
+            lo + (k as f64 + 0.5) * dx
+        });
+        if hole.is_some_and(|(a, b)| x.iter().all(|&c| c >= a && c < b)) {
+            continue;
+        }
+        out.push((x, eta * dx));
+    }
+    out
+}
+
+/// Candidates tested per pair found, for the particles `parts` (in Morton order).
+fn candidates_per_pair<const D: usize, K: Kernel<D>>(parts: &[(SVector<f64, D>, f64)], kernel: &K) -> (f64, usize) {
+    let x: Vec<_> = parts.iter().map(|p| p.0).collect();
+    let h: Vec<_> = parts.iter().map(|p| p.1).collect();
+    let sys = system::<D>(&x, &h, &[]);
+    let mut nbrs = Neighbours::new();
+    nbrs.update(&sys, kernel, Execution::Serial).expect("no coincident particles");
+    (nbrs.candidate_tests() as f64 / nbrs.pair_count() as f64, nbrs.pair_count())
+}
+
+/// A blast wave spans a factor 10 in $h$: a block of spacing 0.1 inside a
+/// lattice of spacing 1. A search bounded by the largest $h$ (a cell list
+/// one largest support wide) tests about $10^D$ times more candidates per
+/// fine pair; the tree follows the local $h$. Measured: 2D 8.4 candidates
+/// per pair against 5.5 and 6.2 on the uniform lattices, 3D 24.3 against
+/// 8.3 and 9.9 (the leaves that mix both spacings at the block's faces
+/// cost the difference); with every leaf bounded by the largest $h$
+/// instead, 2D gives 39 and the test fails.
+#[test]
+fn candidates_follow_the_local_smoothing_length() {
+    fn run<const D: usize, K: Kernel<D>>(kernel: K, side: f64, block: (f64, f64)) {
+        let eta = 1.2;
+        let coarse = lattice::<D>(0.0, side, 1.0, eta, None);
+        let fine = lattice::<D>(block.0, block.1, 0.1, eta, None);
+        let mut mixed = lattice::<D>(0.0, side, 1.0, eta, Some(block));
+        mixed.extend(fine.iter().copied());
+        let sort = |v: Vec<_>| morton_sorted::<D>(v, 0.0, side);
+        let (uniform_coarse, _) = candidates_per_pair(&sort(coarse), &kernel);
+        let fine_sorted = morton_sorted::<D>(fine, block.0, block.1);
+        let (uniform_fine, _) = candidates_per_pair(&fine_sorted, &kernel);
+        let (spread, pairs) = candidates_per_pair(&sort(mixed), &kernel);
+        let uniform = uniform_coarse.max(uniform_fine);
+        assert!(pairs > 10_000, "{D}D: {pairs} pairs are too few for the test to mean anything");
+        assert!(
+            spread <= 4.0 * uniform,
+            "{D}D: {spread:.2} candidates per pair with h spanning 10x, against {uniform_coarse:.2} and \
+             {uniform_fine:.2} on the uniform lattices"
+        );
+    }
+    run::<2, _>(Quintic, 40.0, (15.0, 25.0));
+    run::<3, _>(CubicSpline, 14.0, (5.0, 9.0));
 }
