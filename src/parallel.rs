@@ -11,6 +11,23 @@
 /// additions never depends on the number of threads.
 pub const CHUNK: usize = 1024;
 
+/// Fluid particles per chunk of the pair loops in `d` dimensions: [`CHUNK`]
+/// in 1D and 2D, `PAIR_CHUNK_3D` in 3D.
+///
+/// A pair whose second particle lies in a later chunk keeps its
+/// contribution in the chunk's spill buffer until every chunk is done (so
+/// that the sums do not depend on the threads). In 3D a chunk of [`CHUNK`]
+/// particles is a cube about ten spacings wide, and a large share of its
+/// pairs cross its faces: larger chunks have less face per particle.
+/// Measured on the 3D planar Sod at 116,380 particles (cubic spline,
+/// $\eta = 1.5$, limited gradient): peak memory 8.8 KB a particle with
+/// [`CHUNK`], 5.2 KB with 8 [`CHUNK`] (`docs/performance.md`, section 10).
+pub const fn pair_chunk(d: usize) -> usize {
+    if d >= 3 { PAIR_CHUNK_3D } else { CHUNK }
+}
+
+const PAIR_CHUNK_3D: usize = 8 * CHUNK;
+
 /// How the chunked loops run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Execution {

@@ -5,7 +5,7 @@ use super::tree::{LEAF, Tree, key_frame, morton_key, point_gap2};
 use crate::dim::separation;
 use crate::error::Coincident;
 use crate::kernel::Kernel;
-use crate::parallel::{CHUNK, Execution, for_each_mut};
+use crate::parallel::{Execution, for_each_mut, pair_chunk};
 use crate::real::{Real, lit};
 use nalgebra::SVector;
 
@@ -16,7 +16,7 @@ use nalgebra::SVector;
 /// stored once, as $(i, j)$ with $i$ a fluid particle (pairs of two ghosts are
 /// never needed): in 1D $i$ is the one further left, unless that one is a
 /// ghost; in 2D and 3D $i \< j$. The pairs are grouped by $i$ in chunks of
-/// [`CHUNK`](crate::parallel::CHUNK) fluid particles; the scheme applies each
+/// [`pair_chunk`](crate::parallel::pair_chunk) fluid particles; the scheme applies each
 /// pair to both particles.
 ///
 /// The search evaluates the kernel for each pair it finds, $W(r\_{ij}, h\_{ij})$
@@ -38,6 +38,8 @@ use nalgebra::SVector;
 #[derive(Clone, Debug)]
 pub struct Neighbours<T: Real = f64> {
     pub(crate) chunks: Vec<PairChunk<T>>,
+    /// Fluid particles per chunk (the last may hold fewer).
+    chunk_len: usize,
     /// 1D: every particle's index, sorted by position.
     order: Vec<u32>,
     /// 1D: the place of each particle in `order`.
@@ -59,6 +61,7 @@ impl<T: Real> Default for Neighbours<T> {
     fn default() -> Self {
         Self {
             chunks: Vec::new(),
+            chunk_len: pair_chunk(1),
             order: Vec::new(),
             rank: Vec::new(),
             sorted_x: Vec::new(),
@@ -167,6 +170,11 @@ impl<T: Real> Neighbours<T> {
         Self::default()
     }
 
+    /// Fluid particles per chunk of pairs, as of the last update.
+    pub(crate) fn chunk_len(&self) -> usize {
+        self.chunk_len
+    }
+
     /// Number of interacting pairs.
     pub fn pair_count(&self) -> usize {
         self.chunks.iter().map(|c| c.partners.len()).sum()
@@ -201,11 +209,13 @@ impl<T: Real> Neighbours<T> {
         let n_fluid = sys.len();
         let h_max = sys.h.iter().fold(T::zero(), |a, &h| if h > a { h } else { a });
         let geo = Geometry { x: &sys.x, h: &sys.h, support, h_max };
-        let n_chunks = n_fluid.div_ceil(CHUNK);
+        let len = pair_chunk(D);
+        self.chunk_len = len;
+        let n_chunks = n_fluid.div_ceil(len);
         self.chunks.resize_with(n_chunks, PairChunk::default);
         for (c, chunk) in self.chunks.iter_mut().enumerate() {
-            chunk.start = c * CHUNK;
-            chunk.end = ((c + 1) * CHUNK).min(n_fluid);
+            chunk.start = c * len;
+            chunk.end = ((c + 1) * len).min(n_fluid);
         }
         if D == 1 {
             self.sort_1d(&geo, n_all);

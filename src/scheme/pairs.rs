@@ -1,7 +1,7 @@
 //! The pair loop: one evaluation per unordered pair, applied to both particles.
 
 use crate::error::StepError;
-use crate::parallel::{CHUNK, Execution};
+use crate::parallel::Execution;
 use crate::particles::{Neighbours, Pair};
 use crate::real::Real;
 use std::ops::AddAssign;
@@ -38,7 +38,7 @@ impl<C: Copy + AddAssign + Send + Sync> PairLoop<C> {
     /// contributions `pair(&Pair { i, j, .. }) = (to_i, to_j)`; `to_j` is dropped when $j$ is
     /// a ghost (the one-sided interaction of boundary particles).
     ///
-    /// Chunks of [`CHUNK`] particles run independently (on several threads
+    /// The neighbours' chunks of particles run independently (on several threads
     /// with [`Execution::Parallel`]); a chunk adds what falls outside it after
     /// all chunks are done, in chunk order. The result does not depend on the
     /// number of threads. The first error in pair order is returned.
@@ -55,6 +55,7 @@ impl<C: Copy + AddAssign + Send + Sync> PairLoop<C> {
         P: Fn(&Pair<T>) -> Result<(C, C), StepError> + Sync,
     {
         let n_fluid = out.len();
+        let len = nbrs.chunk_len();
         self.spills.resize_with(nbrs.chunks.len(), Spill::default);
         let body = |c: usize, local: &mut [C], spill: &mut Spill<C>| {
             let chunk = &nbrs.chunks[c];
@@ -87,13 +88,13 @@ impl<C: Copy + AddAssign + Send + Sync> PairLoop<C> {
             #[cfg(feature = "rayon")]
             Execution::Parallel => {
                 use rayon::prelude::*;
-                out.par_chunks_mut(CHUNK)
+                out.par_chunks_mut(len)
                     .zip(self.spills.par_iter_mut())
                     .enumerate()
                     .for_each(|(c, (local, spill))| body(c, local, spill));
             }
             _ => {
-                for (c, (local, spill)) in out.chunks_mut(CHUNK).zip(self.spills.iter_mut()).enumerate() {
+                for (c, (local, spill)) in out.chunks_mut(len).zip(self.spills.iter_mut()).enumerate() {
                     body(c, local, spill);
                 }
             }
