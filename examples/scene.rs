@@ -33,7 +33,7 @@
 //!   hex is 2D, fcc 3D; a lattice that does not fit the dimension is an error)
 //! - `--limiter none|minmod|gradient|weno5|weno5-ad` (default gradient; the
 //!   WENO limiters are 1D only and come back as the library's typed error)
-//! - `--kernel quintic|cubic`, `--h-factor ETA` ($h = \eta (m/\rho)^{1/D}$); default quintic at 1.2 in 2D, cubic at 1.5 in 3D ([`default_kernel`](contact_sph::scene::default_kernel)),
+//! - `--kernel quintic|cubic` (default quintic), `--h-factor ETA` ($h = \eta (m/\rho)^{1/D}$, default 1.2),
 //!   `--cfl C` (default 0.8), `--gamma G`, `--t-end T`, `--boundary periodic|wall|dummy`
 //! - `--width W` (sod's transverse period), `--bulk VX,VY[,VZ]` (a uniform
 //!   velocity added to the scene and to its exact solution), `--jitter F`

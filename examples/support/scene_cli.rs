@@ -11,9 +11,7 @@ pub use args::{Args, Spec, fail};
 
 use contact_sph::Primitive;
 use contact_sph::scene::lattice::LatticeKind;
-use contact_sph::scene::{
-    DEFAULT_CFL, DEFAULT_H_FACTOR, KernelChoice, LimiterChoice, ShockTube, cases, default_kernel,
-};
+use contact_sph::scene::{DEFAULT_CFL, DEFAULT_H_FACTOR, KernelChoice, LimiterChoice, ShockTube, cases};
 
 /// The scenes this tool runs now.
 pub const SCENES: [&str; 2] = ["sod", "rest"];
@@ -106,12 +104,8 @@ pub fn spec() -> Spec {
         )
         .value("--lattice", "KIND", "square, hex (2D), cubic, fcc (3D); default square in 2D, cubic in 3D")
         .value("--limiter", "NAME", "none, minmod, gradient (default), weno5, weno5-ad (WENO: 1D only)")
-        .value("--kernel", "NAME", "quintic or cubic (default: quintic in 2D, cubic in 3D)")
-        .value(
-            "--h-factor",
-            "ETA",
-            &format!("eta in h = eta (m/rho)^(1/D) (default {DEFAULT_H_FACTOR} in 2D, 1.5 in 3D)"),
-        )
+        .value("--kernel", "NAME", "quintic (default) or cubic")
+        .value("--h-factor", "ETA", &format!("eta in h = eta (m/rho)^(1/D) (default {DEFAULT_H_FACTOR})"))
         .value("--cfl", "C", &format!("Courant number of the CFL-limited step (default {DEFAULT_CFL})"))
         .value("--gamma", "G", "ratio of specific heats (sod: the case's; rest: 1.4)")
         .value("--t-end", "T", "end time (sod: the case's; rest: 1)")
@@ -166,9 +160,8 @@ pub fn parse(args: &Args) -> Options {
         .get("--limiter", "one of none|minmod|gradient|weno5|weno5-ad", LimiterChoice::parse)
         .unwrap_or(LimiterChoice::Gradient);
     let kernels = [("quintic", KernelChoice::Quintic), ("cubic", KernelChoice::Cubic)];
-    let (default_kernel, default_eta) = default_kernel(dim);
-    let kernel = args.choice("--kernel", &kernels).unwrap_or(default_kernel);
-    let eta = args.number_where("--h-factor", "a number above 0", |x| x > 0.0).unwrap_or(default_eta);
+    let kernel = args.choice("--kernel", &kernels).unwrap_or(KernelChoice::Quintic);
+    let eta = args.number_where("--h-factor", "a number above 0", |x| x > 0.0).unwrap_or(DEFAULT_H_FACTOR);
     let cfl = args.number_where("--cfl", "a number above 0", |x| x > 0.0).unwrap_or(DEFAULT_CFL);
     let t_end = args.number_where("--t-end", "a number above 0", |x| x > 0.0);
     let boundaries =

@@ -294,23 +294,6 @@ impl ShockTube {
 /// only by letting particles pair at its contact.
 pub const DEFAULT_H_FACTOR: f64 = 1.2;
 
-/// The default kernel and $\eta$ in $D$ dimensions, chosen by accuracy
-/// against run time on the planar Sod tube (T42's states, limited
-/// gradient, `docs/performance.md`, "Kernel and eta per dimension"):
-///
-/// - 1D and 2D: the quintic kernel at $\eta = 1.2$ ([`DEFAULT_H_FACTOR`]).
-///   In 2D it has the lowest L1(rho) of the settings tried at 100 and 200
-///   particles per unit length (4.3e-3 at 200 against 6.3e-3 for the
-///   best cubic spline) at about the cubic spline's cost per particle step.
-/// - 3D: the cubic spline at $\eta = 1.5$ (about 113 neighbours). It matches
-///   the quintic at $\eta = 1.2$ (about 195 neighbours) in L1(rho) (1.55e-2
-///   against 1.56e-2 at 40 per unit length, 1.11e-2 against 1.20e-2 at 60)
-///   at 0.6 times its cost per particle step, with a 25 % larger time step
-///   and about 60 % of its memory.
-pub fn default_kernel(dim: usize) -> (KernelChoice, f64) {
-    if dim >= 3 { (KernelChoice::Cubic, 1.5) } else { (KernelChoice::Quintic, DEFAULT_H_FACTOR) }
-}
-
 /// `f64` view of a 1D system's fluid: positions and primitive states, sorted by position.
 pub fn profile<T: Real>(sys: &ParticleSystem<1, T>) -> Vec<(f64, Primitive<f64>)> {
     let mut out: Vec<(f64, Primitive<f64>)> = (0..sys.len())

@@ -40,10 +40,11 @@ fn rest_run<const D: usize, L: Limiter<D>, K: Kernel<D> + 'static>(
     kernel: K,
     scene: &Scene<D>,
     steps: usize,
+    cfl: f64,
 ) -> f64 {
     let mut sys = scene.build().unwrap();
     let scheme = ContactSph::<D>::with_limiter(limiter).with_kernel(kernel);
-    let mut integ = Integrator::new(scheme, scene.boundary.clone(), TimeStep::Cfl(DEFAULT_CFL), &mut sys).unwrap();
+    let mut integ = Integrator::new(scheme, scene.boundary.clone(), TimeStep::Cfl(cfl), &mut sys).unwrap();
     let mut worst = 0.0f64;
     for _ in 0..steps {
         integ.step(&mut sys).unwrap();
@@ -64,38 +65,67 @@ fn gas_at_rest_stays_at_rest_in_2d() {
         (LatticeKind::Hexagonal, Enclosure::Periodic),
     ] {
         let scene = rest::<2>(1.4, kind, 12.0, enclosure, 1.2, (0.0, 0)).unwrap();
-        let m = rest_run(LimitedGradient, Quintic, &scene, 10_000);
+        let m = rest_run(LimitedGradient, Quintic, &scene, 10_000, DEFAULT_CFL);
         assert!(m < 1e-10, "{kind:?} {enclosure:?}: |v|/c reached {m:.2e}");
     }
     let scene = rest::<2>(1.4, LatticeKind::Square, 12.0, Enclosure::Walls, 1.2, (0.0, 0)).unwrap();
-    let m = rest_run(Minmod, Quintic, &scene, 10_000);
+    let m = rest_run(Minmod, Quintic, &scene, 10_000, DEFAULT_CFL);
     assert!(m < 1e-10, "minmod, walls: |v|/c reached {m:.2e}");
 }
 
 #[test]
 fn gas_at_rest_stays_at_rest_in_3d() {
-    for (kind, enclosure) in [(LatticeKind::Cubic, Enclosure::Periodic), (LatticeKind::Fcc, Enclosure::Periodic)] {
-        // The cubic spline (support 2h): a box of 8^3 is more than two supports wide.
-        let scene = rest::<3>(5.0 / 3.0, kind, 8.0, enclosure, 1.2, (0.0, 0)).unwrap();
-        let m = rest_run(LimitedGradient, CubicSpline, &scene, 1_000);
-        assert!(m < 1e-10, "{kind:?} {enclosure:?}: |v|/c reached {m:.2e}");
+    // The default quintic at eta 1.2 and CFL 0.8. (The cubic spline at the same
+    // CFL is not stable over such runs: see `the_cubic_spline_needs_a_smaller_step_in_3d`.)
+    // The fcc box needs 10 per unit length: at 8 the quintic's reach exceeds half the period.
+    for (kind, n, gamma) in
+        [(LatticeKind::Cubic, 8.0, 5.0 / 3.0), (LatticeKind::Fcc, 10.0, 5.0 / 3.0), (LatticeKind::Cubic, 8.0, 1.4)]
+    {
+        let scene = rest::<3>(gamma, kind, n, Enclosure::Periodic, 1.2, (0.0, 0)).unwrap();
+        let m = rest_run(LimitedGradient, Quintic, &scene, 1_000, DEFAULT_CFL);
+        assert!(m < 1e-10, "{kind:?}, gamma {gamma}, periodic: |v|/c reached {m:.2e}");
     }
 }
 
 #[test]
-#[ignore = "open: in a walled 3D box |v|/c stays near 1e-15 for about 700 steps, then grows \
-            about 5 % a step (5.5e-9 at step 1000, cubic spline, 8^3); see docs/boundaries.md"]
 fn gas_at_rest_stays_at_rest_in_a_walled_3d_box() {
-    let scene = rest::<3>(5.0 / 3.0, LatticeKind::Cubic, 8.0, Enclosure::Walls, 1.2, (0.0, 0)).unwrap();
-    let m = rest_run(LimitedGradient, CubicSpline, &scene, 1_000);
-    assert!(m < 1e-10, "walls: |v|/c reached {m:.2e}");
+    for gamma in [1.4, 5.0 / 3.0] {
+        let scene = rest::<3>(gamma, LatticeKind::Cubic, 8.0, Enclosure::Walls, 1.2, (0.0, 0)).unwrap();
+        let m = rest_run(LimitedGradient, Quintic, &scene, 1_000, DEFAULT_CFL);
+        assert!(m < 1e-10, "gamma {gamma}, walls: |v|/c reached {m:.2e}");
+    }
+}
+
+/// Measured (`docs/boundaries.md`): the cubic spline at eta 1.2 in a walled
+/// 3D box at rest stays near 1e-15 for about 700 steps at CFL 0.8, then grows
+/// about 5 % a step, as a time-step instability does (at CFL 0.6 it stays
+/// quiet); the quintic is quiet at 0.8. Both halves are checked, so that the
+/// test fails if either changes.
+#[test]
+fn the_cubic_spline_needs_a_smaller_step_in_3d() {
+    let scene = rest::<3>(1.4, LatticeKind::Cubic, 8.0, Enclosure::Walls, 1.2, (0.0, 0)).unwrap();
+    // The growing run may end in a wall crossing before step 1000: that counts too.
+    let mut sys = scene.build().unwrap();
+    let scheme = ContactSph::<3>::with_limiter(LimitedGradient).with_kernel(CubicSpline);
+    let mut integ = Integrator::new(scheme, scene.boundary.clone(), TimeStep::Cfl(DEFAULT_CFL), &mut sys).unwrap();
+    let mut unstable = 0.0f64;
+    for _ in 0..1_000 {
+        if integ.step(&mut sys).is_err() {
+            unstable = f64::INFINITY;
+            break;
+        }
+        unstable = unstable.max(max_mach(&sys));
+    }
+    assert!(unstable > 1e-6, "cubic spline at CFL {DEFAULT_CFL}: |v|/c only {unstable:.2e}");
+    let stable = rest_run(LimitedGradient, CubicSpline, &scene, 1_000, 0.6);
+    assert!(stable < 1e-10, "cubic spline at CFL 0.6: |v|/c reached {stable:.2e}");
 }
 
 #[test]
 fn a_jittered_gas_at_rest_is_not_at_rest() {
     // The check above can fail: noise in the positions sets the gas moving.
     let scene = rest::<2>(1.4, LatticeKind::Square, 12.0, Enclosure::Periodic, 1.2, (0.1, 7)).unwrap();
-    let m = rest_run(LimitedGradient, Quintic, &scene, 200);
+    let m = rest_run(LimitedGradient, Quintic, &scene, 200, DEFAULT_CFL);
     assert!(m > 1e-6, "jittered gas: |v|/c only {m:.2e}");
 }
 
