@@ -20,8 +20,9 @@ pub const CHUNK: usize = 1024;
 /// particles is a cube about ten spacings wide, and a large share of its
 /// pairs cross its faces: larger chunks have less face per particle.
 /// Measured on the 3D planar Sod at 116,380 particles (cubic spline,
-/// $\eta = 1.5$, limited gradient): peak memory 8.8 KB a particle with
-/// [`CHUNK`], 5.2 KB with 8 [`CHUNK`] (`docs/performance.md`, section 10).
+/// $\eta = 1.5$, limited gradient, six steps): peak memory 9.1 KB a
+/// particle with [`CHUNK`], 5.4 KB with 8 [`CHUNK`], and 5 to 13 % less
+/// time (`docs/performance.md`, section 10).
 pub const fn pair_chunk(d: usize) -> usize {
     if d >= 3 { PAIR_CHUNK_3D } else { CHUNK }
 }

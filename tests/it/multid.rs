@@ -47,7 +47,10 @@ fn rest_run<const D: usize, L: Limiter<D>, K: Kernel<D> + 'static>(
     let mut integ = Integrator::new(scheme, scene.boundary.clone(), TimeStep::Cfl(cfl), &mut sys).unwrap();
     let mut worst = 0.0f64;
     for _ in 0..steps {
-        integ.step(&mut sys).unwrap();
+        // A run that grows until a particle crosses a wall is as far from rest as can be.
+        if integ.step(&mut sys).is_err() {
+            return f64::INFINITY;
+        }
         worst = worst.max(max_mach(&sys));
     }
     worst
@@ -104,18 +107,7 @@ fn gas_at_rest_stays_at_rest_in_a_walled_3d_box() {
 #[test]
 fn the_cubic_spline_needs_a_smaller_step_in_3d() {
     let scene = rest::<3>(1.4, LatticeKind::Cubic, 8.0, Enclosure::Walls, 1.2, (0.0, 0)).unwrap();
-    // The growing run may end in a wall crossing before step 1000: that counts too.
-    let mut sys = scene.build().unwrap();
-    let scheme = ContactSph::<3>::with_limiter(LimitedGradient).with_kernel(CubicSpline);
-    let mut integ = Integrator::new(scheme, scene.boundary.clone(), TimeStep::Cfl(DEFAULT_CFL), &mut sys).unwrap();
-    let mut unstable = 0.0f64;
-    for _ in 0..1_000 {
-        if integ.step(&mut sys).is_err() {
-            unstable = f64::INFINITY;
-            break;
-        }
-        unstable = unstable.max(max_mach(&sys));
-    }
+    let unstable = rest_run(LimitedGradient, CubicSpline, &scene, 1_000, DEFAULT_CFL);
     assert!(unstable > 1e-6, "cubic spline at CFL {DEFAULT_CFL}: |v|/c only {unstable:.2e}");
     let stable = rest_run(LimitedGradient, CubicSpline, &scene, 1_000, 0.6);
     assert!(stable < 1e-10, "cubic spline at CFL 0.6: |v|/c reached {stable:.2e}");

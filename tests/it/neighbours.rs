@@ -18,6 +18,7 @@
 use contact_sph::error::Coincident;
 use contact_sph::particles::reference::brute_force_pairs;
 use contact_sph::particles::{GhostOrigin, GhostParticle, Neighbours, Pair};
+use contact_sph::scene::lattice::{Lattice, LatticeKind};
 use contact_sph::{CubicSpline, Execution, IdealGas, Kernel, ParticleSystem, Quintic};
 use nalgebra::SVector;
 use proptest::prelude::*;
@@ -398,8 +399,9 @@ fn morton_sorted<const D: usize>(mut x: Vec<(SVector<f64, D>, f64)>, lo: f64, hi
     x
 }
 
-/// A lattice of spacing `dx` over `[lo, hi)^D`, skipping `[a, b)^D` when given,
-/// each point with $h = \eta\, dx$.
+/// The crate's square (2D) or simple cubic (3D) lattice of spacing `dx` over
+/// `[lo, hi]^D`, without the points in `[a, b)^D` when a hole is given, each
+/// point with $h = \eta\, dx$.
 fn lattice<const D: usize>(
     lo: f64,
     hi: f64,
@@ -407,21 +409,11 @@ fn lattice<const D: usize>(
     eta: f64,
     hole: Option<(f64, f64)>,
 ) -> Vec<(SVector<f64, D>, f64)> {
-    let per_axis = ((hi - lo) / dx).round() as usize;
-    let mut out = Vec::new();
-    for flat in 0..per_axis.pow(D as u32) {
-        let mut rest = flat;
-        let x = SVector::<f64, D>::from_fn(|_, _| {
-            let k = rest % per_axis;
-            rest /= per_axis;
-            lo + (k as f64 + 0.5) * dx
-        });
-        if hole.is_some_and(|(a, b)| x.iter().all(|&c| c >= a && c < b)) {
-            continue;
-        }
-        out.push((x, eta * dx));
-    }
-    out
+    let kind = if D == 2 { LatticeKind::Square } else { LatticeKind::Cubic };
+    let corner = |c: f64| SVector::<f64, D>::from_element(c);
+    let points = Lattice::new(kind, corner(lo), corner(hi), 1.0 / dx).points();
+    let inside = |x: &SVector<f64, D>| hole.is_some_and(|(a, b)| x.iter().all(|&c| c >= a && c < b));
+    points.into_iter().filter(|x| !inside(x)).map(|x| (x, eta * dx)).collect()
 }
 
 /// Candidates tested per pair found, for the particles `parts` (in Morton order).
