@@ -17,12 +17,15 @@
 //! - `--density summation|continuity`
 //! - `--dt DT`, `--cfl C`, or `--dt paper` (the paper's step where it gives one)
 //! - `--method leapfrog|ssp-rk2`: the time-stepping method (default leapfrog)
+//! - `--timestep global|individual`: one step for all particles (default) or
+//!   power-of-two individual steps (`Stepping::Individual`; leapfrog and a CFL step only)
 //! - `--paper`: the paper's $h_0$ and time step where it gives them
 //! - `--boundary none|dummy|wall|periodic` (WC has its walls)
 //! - `--threads` (all cores, with the `rayon` feature)
 //! - `--out FILE.csv`: the final profile, header `x,rho,u,p,e,m,h`, sorted by x
 //!
-//! The JSON line has `case, scheme, limiter, n, steps, pair_solves, wall_s,
+//! The JSON line has `case, scheme, limiter, n, steps, updates` (particle
+//! updates), `pair_solves, wall_s,
 //! l1_rho, l1_u, l1_p, window_n`, the same errors over the whole domain, the
 //! density's total variation against the exact one, and the shock position.
 //! WC has no exact solution: its errors and total variation are against a

@@ -188,6 +188,14 @@ pub enum ConfigError {
         /// The dimension asked for.
         dim: usize,
     },
+    /// Two parts of a configuration that do not work together.
+    #[error("{what}: {reason}")]
+    Incompatible {
+        /// What was asked for.
+        what: &'static str,
+        /// Why it cannot be had.
+        reason: &'static str,
+    },
     /// A boundary does not fit the particles it bounds.
     #[error("boundary: {0}")]
     Boundary(#[from] BoundaryError),
@@ -417,6 +425,14 @@ pub enum StepError {
         /// What failed.
         source: OutputError,
         /// The time of the step observed.
+        time: f64,
+    },
+    /// A stage that the run's configuration does not provide.
+    #[error("{what} is not available (t = {time})")]
+    Unsupported {
+        /// What was asked for.
+        what: &'static str,
+        /// Time of the evaluation.
         time: f64,
     },
     /// The run was asked to end at a time that is not finite, or before

@@ -146,7 +146,9 @@ pub use proptest;
 pub use boundary::{BoundaryHandler, NoBoundary};
 pub use error::{BoundaryError, ConfigError, Error, Quantity, StepError};
 pub use gas::{IdealGas, Primitive};
-pub use integrator::{EnergyVariable, Integrator, Method, Observer, RunStats, StepInfo, TimeStep};
+pub use integrator::{
+    EnergyVariable, IndividualSteps, Integrator, Method, Observer, RunStats, StepInfo, Stepping, TimeStep,
+};
 pub use kernel::{CubicSpline, Kernel, Quintic, RadialShape};
 pub use limiter::{AntiDiffusiveWeno, LimitedGradient, Limiter, Minmod, NoLimiter, Weno5Minmod};
 pub use parallel::Execution;

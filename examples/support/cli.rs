@@ -19,7 +19,7 @@ pub use scenes::{NamedScene, Reference, SceneReport, named_scene, named_scenes, 
 use contact_sph::scene::{
     BoundaryChoice, DEFAULT_CFL, KernelChoice, LimiterChoice, RunConfig, ShockTube, StepChoice, Variant,
 };
-use contact_sph::{DensityMode, Execution, Method, Primitive, Reconstruction, Weights};
+use contact_sph::{DensityMode, Execution, IndividualSteps, Method, Primitive, Reconstruction, Stepping, Weights};
 
 /// The flags that pick the scene (and `--out`, its final profile).
 pub const SCENE_FLAGS: [&str; 10] =
@@ -27,7 +27,7 @@ pub const SCENE_FLAGS: [&str; 10] =
 
 /// The run flags a study driver passes to every run it makes (its variants
 /// are its own: no `--scheme`, `--limiter`).
-pub const STUDY_FLAGS: [&str; 13] = [
+pub const STUDY_FLAGS: [&str; 14] = [
     "--h-factor",
     "--lambda",
     "--mu1",
@@ -39,6 +39,7 @@ pub const STUDY_FLAGS: [&str; 13] = [
     "--cfl",
     "--paper",
     "--method",
+    "--timestep",
     "--boundary",
     "--threads",
 ];
@@ -48,7 +49,7 @@ pub const STUDY_NOTE: &str = "--h-factor replaces every scene's own; --paper set
                               --boundary applies to the tubes (WC has its walls).";
 
 /// The flags that pick how a scene is run (a [`RunConfig`]).
-pub const RUN_FLAGS: [&str; 14] = [
+pub const RUN_FLAGS: [&str; 15] = [
     "--scheme",
     "--limiter",
     "--lambda",
@@ -61,6 +62,7 @@ pub const RUN_FLAGS: [&str; 14] = [
     "--cfl",
     "--paper",
     "--method",
+    "--timestep",
     "--boundary",
     "--threads",
 ];
@@ -95,6 +97,11 @@ pub fn declare(mut spec: Spec, names: &[&str]) -> Spec {
             "--cfl" => spec.value("--cfl", "C", &format!("CFL-limited step, Courant number C (default {DEFAULT_CFL})")),
             "--paper" => spec.switch("--paper", "the paper's h0 and time step where it gives them (--dt, --cfl win)"),
             "--method" => spec.value("--method", "NAME", "time stepping: leapfrog (default) or ssp-rk2"),
+            "--timestep" => spec.value(
+                "--timestep",
+                "MODE",
+                "global (default: every particle at the smallest step) or individual (power-of-two steps per particle)",
+            ),
             "--boundary" => spec.value("--boundary", "NAME", "the ends: none, dummy (default), wall, periodic"),
             "--threads" => spec.switch("--threads", "all cores (with the rayon feature)"),
             _ => panic!("no shared flag {name}"),
@@ -148,6 +155,13 @@ pub fn run_config(args: &Args) -> RunConfig {
     }
     let methods = [("leapfrog", Method::Leapfrog), ("ssp-rk2", Method::SspRk2)];
     config.method = args.choice("--method", &methods).unwrap_or(config.method);
+    let spread: u32 = std::env::var("CSPH_SPREAD").ok().and_then(|v| v.parse().ok()).unwrap_or(10);
+    let nl: u32 = std::env::var("CSPH_NL").ok().and_then(|v| v.parse().ok()).unwrap_or(1);
+    let steppings = [
+        ("global", Stepping::Global),
+        ("individual", Stepping::Individual(IndividualSteps::new().with_spread(spread).with_neighbour_levels(nl))),
+    ];
+    config.stepping = args.choice("--timestep", &steppings).unwrap_or(config.stepping);
     let boundaries = [
         ("none", BoundaryChoice::None),
         ("dummy", BoundaryChoice::Dummy),
@@ -227,7 +241,7 @@ fn json_option(x: Option<f64>) -> String {
 pub fn report_json(r: &SceneReport) -> String {
     format!(
         concat!(
-            "{{\"case\":\"{}\",\"scheme\":\"{}\",\"limiter\":\"{}\",\"n\":{},\"steps\":{},\"pair_solves\":{},",
+            "{{\"case\":\"{}\",\"scheme\":\"{}\",\"limiter\":\"{}\",\"n\":{},\"steps\":{},\"updates\":{},\"pair_solves\":{},",
             "\"wall_s\":{},\"l1_rho\":{},\"l1_u\":{},\"l1_p\":{},\"window_n\":{},",
             "\"l1_rho_all\":{},\"l1_u_all\":{},\"l1_p_all\":{},\"tv_ratio\":{},\"shock_x\":{}}}"
         ),
@@ -236,6 +250,7 @@ pub fn report_json(r: &SceneReport) -> String {
         r.variant.limiter_name(),
         r.n,
         r.outcome.steps,
+        r.outcome.updates,
         r.outcome.pair_solves,
         json_number(r.outcome.wall_s),
         json_number(r.window.rho),

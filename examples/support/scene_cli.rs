@@ -12,7 +12,7 @@ pub use args::{Args, Spec, fail};
 use contact_sph::scene::lattice::LatticeKind;
 use contact_sph::scene::{DEFAULT_CFL, DEFAULT_H_FACTOR, KernelChoice, LimiterChoice, ShockTube, cases};
 use contact_sph::scheme::Reconstruction;
-use contact_sph::{DensityMode, EnergyVariable, Primitive};
+use contact_sph::{DensityMode, EnergyVariable, IndividualSteps, Primitive, Stepping};
 
 /// The scenes this tool runs.
 pub const SCENES: [&str; 7] = ["sod", "rest", "sedov", "noh", "gresho", "square", "kh"];
@@ -114,6 +114,7 @@ pub struct Options {
     pub jitter: (f64, u64),
     pub threads: bool,
     pub energy: EnergyVariable,
+    pub stepping: Stepping,
     pub density: Option<DensityMode>,
     pub out: Option<String>,
     pub vtk: Option<String>,
@@ -160,6 +161,7 @@ pub fn spec() -> Spec {
         .value("--seed", "S", "seed of the jitter (default 0; needs --jitter)")
         .value("--density", "MODE", "summation (contact SPH's default) or continuity")
         .value("--evolve", "VAR", "the energy variable: internal (default) or total (total energy conserved to round-off)")
+        .value("--timestep", "MODE", "global (default: every particle at the smallest step) or individual (power-of-two steps per particle)")
         .switch("--threads", "all cores (with the rayon feature)")
         .value("--out", "FILE.csv", "write the final fluid: x,y[,z],rho,vx,vy[,vz],p,e,m,h, by particle id")
         .value("--vtk", "DIR", "write a VTK series DIR/NAME_NNNNN.vtu and DIR/NAME.pvd (the vtk feature)")
@@ -311,6 +313,12 @@ pub fn parse(args: &Args) -> Options {
             .choice("--density", &[("summation", DensityMode::Summation), ("continuity", DensityMode::Continuity)]),
         energy: args
             .choice("--evolve", &[("internal", EnergyVariable::Internal), ("total", EnergyVariable::Total)])
+            .unwrap_or_default(),
+        stepping: args
+            .choice(
+                "--timestep",
+                &[("global", Stepping::Global), ("individual", Stepping::Individual(IndividualSteps::new()))],
+            )
             .unwrap_or_default(),
         out: args.text("--out").map(String::from),
         vtk,

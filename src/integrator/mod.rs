@@ -55,12 +55,14 @@
 mod checks;
 mod energy;
 mod evaluation;
+mod individual;
 mod leapfrog;
 mod observer;
 mod ssp_rk2;
 mod timestep;
 
 pub use energy::EnergyVariable;
+pub use individual::{IndividualSteps, Stepping};
 pub use observer::{Observer, RunStats, StepInfo};
 pub use timestep::TimeStep;
 
@@ -73,6 +75,7 @@ use crate::particles::{Neighbours, ParticleSystem};
 use crate::real::{Real, to_f64};
 use crate::scheme::pairs::PairLoop;
 use crate::scheme::{DensityMode, Rates, Scheme};
+use individual::Hierarchy;
 use leapfrog::HalfStep;
 use nalgebra::SVector;
 use timestep::ChunkSummary;
@@ -108,6 +111,8 @@ pub struct Integrator<const D: usize, S, B = NoBoundary, T: Real = f64> {
     exec: Execution,
     energy: EnergyVariable,
     method: Method,
+    stepping: Stepping,
+    hier: Hierarchy<D, T>,
     step_limit: u64,
     time: f64,
     stats: RunStats,
@@ -180,6 +185,8 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             exec: Execution::Serial,
             energy: EnergyVariable::default(),
             method: Method::default(),
+            stepping: Stepping::default(),
+            hier: Hierarchy::default(),
             step_limit: u64::MAX,
             time: 0.0,
             stats: RunStats::default(),
@@ -239,6 +246,35 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         self.method
     }
 
+    /// Chooses global or individual time steps (see [`Stepping`]).
+    ///
+    /// Individual steps need the CFL time step, the leapfrog method and a
+    /// scheme that evaluates scheduled pairs
+    /// ([`Scheme::supports_individual_steps`]: contact SPH does);
+    /// otherwise [`ConfigError::Incompatible`].
+    pub fn with_stepping(mut self, stepping: Stepping) -> Result<Self, ConfigError> {
+        if let Stepping::Individual(_) = stepping {
+            let refuse = |reason| Err(ConfigError::Incompatible { what: "individual time steps", reason });
+            if !matches!(self.time_step, TimeStep::Cfl(_)) {
+                return refuse("they need the CFL time step, not a fixed one");
+            }
+            if self.method != Method::Leapfrog {
+                return refuse("they need the leapfrog method");
+            }
+            if !self.scheme.supports_individual_steps() {
+                return refuse("the scheme does not evaluate scheduled pairs");
+            }
+        }
+        self.stepping = stepping;
+        self.hier.reset();
+        Ok(self)
+    }
+
+    /// Global or individual time steps.
+    pub fn stepping(&self) -> Stepping {
+        self.stepping
+    }
+
     /// Forgets what the integrator keeps between steps (the neighbour
     /// pairs, summed densities, ghosts and leapfrog's rates), so that the
     /// next step starts from the system as it is. Call it after changing the
@@ -247,6 +283,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     pub fn refresh(&mut self) {
         self.fresh = false;
         self.rates_fresh = false;
+        self.hier.reset();
     }
 
     /// Stops [`run_until`](Integrator::run_until) with
@@ -288,6 +325,18 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         {
             self.reorder_in_space(sys);
         }
+        if let Stepping::Individual(cfg) = self.stepping {
+            let updates = self.hier.updates;
+            let pairs = self.nbrs.pair_count();
+            let dt = self.individual_step(sys, cfg, max_dt)?;
+            self.fresh = false;
+            self.rates_fresh = false;
+            self.time = t + dt;
+            self.stats.steps += 1;
+            let updates = self.hier.updates - updates;
+            self.stats.particle_updates += updates;
+            return Ok(StepInfo { step: self.stats.steps, time: self.time, dt, pairs, updates });
+        }
         if !self.fresh {
             self.rates_fresh = false;
             self.prepare(sys, t)?;
@@ -307,7 +356,9 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         }
         self.time = t + to_f64(dt);
         self.stats.steps += 1;
-        Ok(StepInfo { step: self.stats.steps, time: self.time, dt: to_f64(dt), pairs })
+        let updates = sys.len() as u64;
+        self.stats.particle_updates += updates;
+        Ok(StepInfo { step: self.stats.steps, time: self.time, dt: to_f64(dt), pairs, updates })
     }
     /// Puts the fluid back in space order, with the rates kept for
     /// leapfrog's next kick; the next evaluation rebuilds ghosts,
@@ -325,6 +376,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         if self.energy_rate.len() == n {
             self.reorder.apply(&mut self.energy_rate);
         }
+        self.hier.reorder(&mut self.reorder);
         self.fresh = false;
         self.cfl_kept = false;
     }
@@ -383,6 +435,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         RunStats {
             steps: self.stats.steps - start.steps,
             pair_evaluations: self.stats.pair_evaluations - start.pair_evaluations,
+            particle_updates: self.stats.particle_updates - start.particle_updates,
         }
     }
 }

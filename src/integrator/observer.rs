@@ -15,6 +15,10 @@ pub struct StepInfo {
     pub dt: f64,
     /// Interacting pairs at the evaluation that set the step's size.
     pub pairs: usize,
+    /// Particle updates in the step: every fluid particle with global
+    /// steps; with individual steps, the steps the particles ended in it
+    /// (a particle on level $l$ ends $2^l$ in a base step).
+    pub updates: u64,
 }
 
 /// Totals of a run.
@@ -22,8 +26,11 @@ pub struct StepInfo {
 pub struct RunStats {
     /// Steps taken.
     pub steps: u64,
-    /// Pair interactions evaluated (every pair, every evaluation).
+    /// Pair interactions evaluated (every pair, every evaluation; with
+    /// individual steps, the pairs with an active particle).
     pub pair_evaluations: u64,
+    /// Particle updates (see [`StepInfo::updates`]).
+    pub particle_updates: u64,
 }
 
 /// Something that watches a run after every step. It may fail (an output

@@ -3,8 +3,8 @@
 
 use super::{Limiter, Scratch, Stencil, minmod};
 use crate::error::ConfigError;
-use crate::parallel::{CHUNK, Execution, for_each_chunk_mut};
-use crate::particles::{Neighbours, Pair};
+use crate::parallel::{CHUNK, for_each_chunk_mut};
+use crate::particles::Pair;
 use crate::real::{Real, lit};
 use crate::scheme::pairs::PairLoop;
 use nalgebra::{SMatrix, SVector};
@@ -274,11 +274,11 @@ fn fit_pair<const D: usize, T: Real>(
     (to_i, to_j)
 }
 
-/// Runs a pair loop whose contributions cannot fail.
-fn accumulate<C, I, P, T: Real>(
+/// Runs a pair loop whose contributions cannot fail, over the pairs with a
+/// particle whose slopes are needed ([`Stencil::is_needed`]).
+fn accumulate<C, I, P, const D: usize, T: Real>(
     looper: &mut PairLoop<C>,
-    exec: Execution,
-    nbrs: &Neighbours<T>,
+    stencil: &Stencil<'_, D, T>,
     out: &mut [C],
     init: I,
     pair: P,
@@ -287,8 +287,13 @@ fn accumulate<C, I, P, T: Real>(
     I: Fn(usize) -> C + Sync,
     P: Fn(&Pair<T>) -> (C, C) + Sync,
 {
-    // The pair function is infallible, so the loop's only error path is unused.
-    let _ = looper.run(exec, nbrs, out, init, |pr| Ok(pair(pr)));
+    let (exec, nbrs) = (stencil.execution, stencil.neighbours);
+    let all = stencil.needed.is_none();
+    // One loop for both cases (the pair function inlines into it); the
+    // pair function is infallible, so the loop's only error path is unused.
+    let _ = looper.run_some(exec, nbrs, out, init, |pr| {
+        Ok((all || stencil.is_needed(pr.i) || stencil.is_needed(pr.j)).then(|| pair(pr)))
+    });
 }
 
 /// $M^{-1}$ of a symmetric positive semi-definite $D \times D$ moment matrix,
@@ -353,7 +358,7 @@ impl<const D: usize, T: Real> Buffers<D, T> {
             }
             FitSums::own(f)
         };
-        accumulate(&mut self.fit_loop, stencil.execution, stencil.neighbours, &mut self.fit, own, |pr| {
+        accumulate(&mut self.fit_loop, stencil, &mut self.fit, own, |pr| {
             let (delta, _, w_i, w_j) = geometry(stencil, pr);
             fit_pair(group, values, pr, &delta, (w_i, w_j))
         });
@@ -378,8 +383,7 @@ impl<const D: usize, T: Real> Buffers<D, T> {
         let grads: &[SVector<T, D>] = slopes;
         accumulate(
             &mut self.phi_loop,
-            stencil.execution,
-            stencil.neighbours,
+            stencil,
             &mut self.phi,
             |_| MinPhi([T::one(); GROUP]),
             |pr| {
@@ -440,7 +444,7 @@ impl<const D: usize, T: Real> Buffers<D, T> {
             }
             AxisSums { fit: FitSums::own(f), near: Nearest::none() }
         };
-        accumulate(&mut self.axis_loop, stencil.execution, stencil.neighbours, &mut self.axis, own, |pr| {
+        accumulate(&mut self.axis_loop, stencil, &mut self.axis, own, |pr| {
             let (delta, r2, w_i, w_j) = geometry(stencil, pr);
             let (fit_i, fit_j) = fit_pair(group, values, pr, &delta, (w_i, w_j));
             let (mut near_i, mut near_j) = (Nearest::none(), Nearest::none());

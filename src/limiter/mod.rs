@@ -119,6 +119,12 @@ pub struct Stencil<'a, const D: usize, T: Real = f64> {
     pub line: Option<Line<'a, T>>,
     /// Whether the limiter may use several threads (results must not depend on it).
     pub execution: Execution,
+    /// The fluid particles whose slopes are read (`None`: all of them). With
+    /// individual time steps only the active particles and their
+    /// neighbours are; a limiter may skip the others' slopes (their values
+    /// are then unspecified) but must give the needed ones exactly as if all
+    /// were.
+    pub needed: Option<&'a [bool]>,
 }
 
 impl<'a, const D: usize, T: Real> Stencil<'a, D, T> {
@@ -133,7 +139,23 @@ impl<'a, const D: usize, T: Real> Stencil<'a, D, T> {
         neighbours: &'a Neighbours<T>,
         execution: Execution,
     ) -> Self {
-        Self { positions, radii, volumes, smoothing_lengths, n_fluid, neighbours, line: None, execution }
+        Self { positions, radii, volumes, smoothing_lengths, n_fluid, neighbours, line: None, execution, needed: None }
+    }
+
+    /// The same stencil asking only for the slopes of the fluid particles
+    /// marked in `needed` (one entry per fluid particle).
+    pub fn with_needed(self, needed: Option<&'a [bool]>) -> Self {
+        Self { needed, ..self }
+    }
+
+    /// Whether particle `i`'s slopes are read (a ghost's never are: its
+    /// slopes are its source's).
+    #[inline(always)]
+    pub fn is_needed(&self, i: usize) -> bool {
+        match self.needed {
+            None => i < self.n_fluid,
+            Some(mask) => i < self.n_fluid && mask[i],
+        }
     }
 
     /// The same stencil with a line (or none).

@@ -9,7 +9,7 @@ use super::compare::ErrorNorms;
 use super::{ShockTube, shock_position, total_variation};
 use crate::boundary::{AnyBoundary, BoundaryHandler, DummyParticles, Periodic, ReflectingWall};
 use crate::error::{ConfigError, Error, OutputError};
-use crate::integrator::{EnergyVariable, Integrator, Method, Observer, StepInfo, TimeStep};
+use crate::integrator::{EnergyVariable, Integrator, Method, Observer, StepInfo, Stepping, TimeStep};
 use crate::kernel::{CubicSpline, Kernel, Quintic};
 use crate::limiter::{AntiDiffusiveWeno, LimitedGradient, Limiter, Minmod, NoLimiter, Weno5Minmod};
 use crate::parallel::Execution;
@@ -214,6 +214,8 @@ pub struct RunConfig {
     pub time_step: StepChoice,
     /// The time-stepping method.
     pub method: Method,
+    /// Global or individual time steps.
+    pub stepping: Stepping,
     /// The energy variable advanced: internal (the default) or total (total
     /// energy conserved to round-off with the conservative weights).
     pub energy: EnergyVariable,
@@ -255,6 +257,7 @@ impl Default for RunConfig {
             sph_form: SphForm::Variational,
             time_step: StepChoice::Cfl(DEFAULT_CFL),
             method: Method::default(),
+            stepping: Stepping::default(),
             energy: EnergyVariable::default(),
             adaptive_h: true,
             boundary: BoundaryChoice::Dummy,
@@ -274,8 +277,11 @@ pub struct RunOutcome<const D: usize = 1, T: Real = f64> {
     pub system: ParticleSystem<D, T>,
     /// Steps taken.
     pub steps: u64,
-    /// Pair interactions evaluated (every pair, every evaluation).
+    /// Pair interactions evaluated (every pair, every evaluation; with
+    /// individual steps, the pairs with an active particle).
     pub pair_solves: u64,
+    /// Particle updates (see [`StepInfo::updates`]).
+    pub updates: u64,
     /// Wall-clock seconds of the time stepping alone.
     pub wall_s: f64,
     /// The scheme's name.
@@ -286,7 +292,7 @@ pub struct RunOutcome<const D: usize = 1, T: Real = f64> {
 /// `progress` after every step: the runner of [`simulate`] for parts the
 /// choices of [`RunConfig`] do not name (your own limiter, solver or
 /// kernel, or a scheme composed by hand). Of `cfg` only the run's settings
-/// are used (`method`, `energy`, `adaptive_h`, `execution`, `max_steps`);
+/// are used (`method`, `stepping`, `energy`, `adaptive_h`, `execution`, `max_steps`);
 /// the scheme is `scheme` and the boundary `boundary`. The wall time covers
 /// the stepping only.
 pub fn simulate_with<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>>(
@@ -330,7 +336,8 @@ pub fn simulate_with_observer<const D: usize, T: Real, S: Scheme<D, T>, B: Bound
         .with_execution(cfg.execution)
         .with_method(cfg.method)
         .with_energy(cfg.energy)
-        .with_step_limit(cfg.max_steps.unwrap_or(u64::MAX));
+        .with_step_limit(cfg.max_steps.unwrap_or(u64::MAX))
+        .with_stepping(cfg.stepping)?;
     let initial = sys.clone();
     let start = Instant::now();
     let stats = integ.run_until(&mut sys, t_end, &mut Forward(observer))?;
@@ -340,6 +347,7 @@ pub fn simulate_with_observer<const D: usize, T: Real, S: Scheme<D, T>, B: Bound
         system: sys,
         steps: stats.steps,
         pair_solves: stats.pair_evaluations,
+        updates: stats.particle_updates,
         wall_s,
         scheme: name,
     })

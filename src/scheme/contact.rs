@@ -1,16 +1,18 @@
 //! Contact SPH: the scheme of Zhang, Tian, Kuo and Chen (2013).
 
 use super::pairs::PairLoop;
-use super::{DensityMode, Rates, Scheme, Weights, bounded};
+use super::{DensityMode, Impulses, Rates, Schedule, Scheme, Weights, bounded};
 use crate::dim::{particle_radius, separation};
 use crate::error::{ConfigError, StepError};
+use crate::gas::IdealGas;
 use crate::kernel::{Kernel, Quintic};
 use crate::limiter::{Limiter, Line, NoLimiter, Scratch, Stencil};
 use crate::parallel::{CHUNK, Execution, for_each_chunk_mut, for_each_chunk_pair_mut, for_each_chunk_triple_mut};
-use crate::particles::{GhostOrigin, Neighbours, ParticleSystem};
+use crate::particles::{GhostOrigin, Neighbours, Pair, ParticleSystem};
 use crate::real::{Real, lit};
 use crate::riemann::{ExactRiemannSolver, RiemannError, RiemannSolver, vacuum_contact};
 use nalgebra::SVector;
+use std::marker::PhantomData;
 
 /// Contact SPH (section 3 of the paper): conventional SPH with the particle
 /// pressures and velocities replaced by the contact solution of a Riemann
@@ -195,6 +197,24 @@ struct ContactWork<const D: usize, T: Real, S> {
     scratch: Scratch<D, T>,
     volumes: Vec<T>,
     pairs: PairLoop<Rates<D, T>>,
+    scheduled: PairLoop<Impulses<D, T>>,
+    /// Individual steps: the fluid particles in a scheduled pair (whose slopes are read).
+    needed: Vec<Mark>,
+    needed_mask: Vec<bool>,
+    mark_loop: PairLoop<Mark>,
+}
+
+/// Whether a particle takes part in a scheduled pair.
+#[derive(Clone, Copy, Debug, Default)]
+struct Mark(bool);
+
+// Marks combine by "or", the sum of this monoid.
+#[allow(clippy::suspicious_op_assign_impl)]
+impl std::ops::AddAssign for Mark {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        self.0 |= o.0;
+    }
 }
 
 impl<const D: usize, T: Real, S> Default for ContactWork<D, T, S> {
@@ -210,6 +230,10 @@ impl<const D: usize, T: Real, S> Default for ContactWork<D, T, S> {
             scratch: Scratch::default(),
             volumes: Vec::new(),
             pairs: PairLoop::default(),
+            scheduled: PairLoop::default(),
+            needed: Vec::new(),
+            needed_mask: Vec::new(),
+            mark_loop: PairLoop::default(),
         }
     }
 }
@@ -346,7 +370,7 @@ impl<const D: usize, T: Real, L, K, R: RiemannSolver<T>> ContactSph<D, T, L, K, 
 impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolver<T> + Sync> ContactSph<D, T, L, K, R> {
     /// Slopes of density, pressure and velocity for every particle (skipped
     /// entirely when the limiter needs none).
-    fn reconstruct(&mut self, sys: &ParticleSystem<D, T>, nbrs: &Neighbours<T>, exec: Execution) {
+    fn reconstruct(&mut self, sys: &ParticleSystem<D, T>, nbrs: &Neighbours<T>, exec: Execution, only: bool) {
         let all = sys.all();
         let n_all = all.x.len();
         let nf = field_count(D);
@@ -396,7 +420,10 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
                 *v = all.m[start + k] / all.rho[start + k];
             }
         });
-        let stencil = Stencil::new(all.x, &w.radius, &w.volumes, all.h, sys.len(), nbrs, exec).with_line(line);
+        let needed = only.then_some(&w.needed_mask[..]);
+        let stencil = Stencil::new(all.x, &w.radius, &w.volumes, all.h, sys.len(), nbrs, exec)
+            .with_line(line)
+            .with_needed(needed);
         self.limiter.slopes(&stencil, nf, &w.values, &mut w.slopes, &mut w.scratch);
         ghost_slopes::<D, T>(sys, nf, &mut w.slopes);
     }
@@ -432,11 +459,56 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
         time: f64,
         out: &mut [Rates<D, T>],
     ) -> Result<(), StepError> {
+        self.prepare_pairs(sys, nbrs, exec, None);
+        let (terms, (pairs, _)) = self.pair_terms(sys, time);
+        pairs.run(exec, nbrs, out, |i| terms.init(i), |pr| terms.pair(pr))
+    }
+
+    fn supports_individual_steps(&self) -> bool {
+        true
+    }
+
+    fn scheduled_rates(
+        &mut self,
+        sys: &ParticleSystem<D, T>,
+        nbrs: &Neighbours<T>,
+        exec: Execution,
+        schedule: &Schedule<'_>,
+        out: &mut [Impulses<D, T>],
+    ) -> Result<(), StepError> {
+        self.prepare_pairs(sys, nbrs, exec, Some(schedule));
+        let (terms, (_, pairs)) = self.pair_terms(sys, schedule.time);
+        pairs.run_some(
+            exec,
+            nbrs,
+            out,
+            |i| Impulses::from_rate(terms.init(i)),
+            |pr| match schedule.weights::<T>(pr.i, pr.j) {
+                None => Ok(None),
+                Some(w) => {
+                    let (ci, cj) = terms.pair(pr)?;
+                    Ok(Some((Impulses::weighted(ci, w), Impulses::weighted(cj, w))))
+                }
+            },
+        )
+    }
+}
+
+impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolver<T> + Sync> ContactSph<D, T, L, K, R> {
+    /// The per-particle records of the pair loop (and, without slopes, the
+    /// solver's sides), in one pass in chunks on all threads like the pair
+    /// loop (a pass on one thread would cap the threaded speed-up); then the
+    /// slopes, if the limiter needs them (with a `schedule`, only those of
+    /// the particles in its pairs).
+    fn prepare_pairs(
+        &mut self,
+        sys: &ParticleSystem<D, T>,
+        nbrs: &Neighbours<T>,
+        exec: Execution,
+        schedule: Option<&Schedule<'_>>,
+    ) {
         let all = sys.all();
         let gas = *sys.gas();
-        // The per-particle records (and, without slopes, the solver's sides),
-        // in one pass in chunks on all threads like the pair loop (a pass on
-        // one thread would cap the threaded speed-up).
         let n_all = all.x.len();
         let record = |i: usize| {
             let (rho, p) = (all.rho[i], all.p[i]);
@@ -471,90 +543,176 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
             }
         }
         if L::NEEDS_SLOPES {
-            self.reconstruct(sys, nbrs, exec);
+            if let Some(schedule) = schedule {
+                self.mark_needed(sys, nbrs, exec, schedule);
+            }
+            self.reconstruct(sys, nbrs, exec, schedule.is_some());
         }
+    }
+
+    /// Marks the fluid particles of the scheduled pairs (a ghost's source
+    /// for the ghost) in `needed_mask`.
+    fn mark_needed(
+        &mut self,
+        sys: &ParticleSystem<D, T>,
+        nbrs: &Neighbours<T>,
+        exec: Execution,
+        schedule: &Schedule<'_>,
+    ) {
+        let n = sys.len();
+        let origins = sys.ghost_origins();
         let w = &mut self.work;
-        let (particles, sides, slopes) = (&w.particles, &w.sides, &w.slopes);
-        let own_extent = self.reconstruction == Reconstruction::OwnExtent;
-        let monotone = self.reconstruction == Reconstruction::Monotone;
-        let solver = &self.solver;
-        let (lambda, mu1, mu2) = (self.weights.lambda, self.weights.mu1, self.weights.mu2());
-        let continuity = self.density == DensityMode::Continuity;
-        let vacuum = self.vacuum;
-        let (two, three) = (lit::<T>(2.0), lit::<T>(3.0));
-        let nf = field_count(D);
-        w.pairs.run(
+        w.needed.resize(n, Mark(false));
+        // Infallible: the loop's error path is unused.
+        let _ = w.mark_loop.run_some(
             exec,
             nbrs,
-            out,
-            // The own sound speed floors the signal speed (see `StandardSph`).
-            |i| Rates { signal: particles[i].sound, ..Rates::default() },
-            |pr| {
-                let (i, j, f) = (pr.i, pr.j, pr.dw);
-                let (a, b) = (&particles[i], &particles[j]);
-                let d = b.x - a.x;
-                let (r, e) = separation(&d);
-                let (ui, uj) = (a.v.dot(&e), b.v.dot(&e));
-                let contact = if L::NEEDS_SLOPES {
-                    // Taylor expansion of each particle towards A_ij (eq. 3.8), as far
-                    // as the reconstruction says, then bounded (`Reconstruction`).
-                    let inv_sum = T::one() / (a.radius + b.radius);
-                    let share_i = a.radius * inv_sum;
-                    let (reach_i, reach_j) = (r * share_i, r * b.radius * inv_sum);
-                    let to_a_i = e * if own_extent { reach_i.min(a.radius) } else { reach_i };
-                    let to_a_j = -e * if own_extent { reach_j.min(b.radius) } else { reach_j };
-                    let meet = |qi: T, qj: T| monotone.then(|| qi + share_i * (qj - qi));
-                    let states = |xl: T, xr: T, qi: T, qj: T| pair_states(xl, xr, qi, qj, meet(qi, qj));
-                    let (si, sj) = (&slopes[i * nf..(i + 1) * nf], &slopes[j * nf..(j + 1) * nf]);
-                    let (rho_l, rho_r) =
-                        states(a.rho + si[RHO].dot(&to_a_i), b.rho + sj[RHO].dot(&to_a_j), a.rho, b.rho);
-                    let (p_l, p_r) = states(a.p + si[P].dot(&to_a_i), b.p + sj[P].dot(&to_a_j), a.p, b.p);
-                    let mut du_l = T::zero();
-                    let mut du_r = T::zero();
-                    for k in 0..D {
-                        du_l += e[k] * si[V + k].dot(&to_a_i);
-                        du_r += e[k] * sj[V + k].dot(&to_a_j);
-                    }
-                    let (u_l, u_r) = states(ui + du_l, uj + du_r, ui, uj);
-                    let left = solver.prepare(&gas, rho_l, p_l);
-                    let right = solver.prepare(&gas, rho_r, p_r);
-                    match solver.contact(&gas, &left, u_l, &right, u_r) {
-                        Err(RiemannError::Vacuum { .. }) => {
-                            let (left, right) = (solver.prepare(&gas, a.rho, a.p), solver.prepare(&gas, b.rho, b.p));
-                            solver.contact(&gas, &left, ui, &right, uj)
-                        }
-                        other => other,
-                    }
-                } else {
-                    solver.contact(&gas, &sides[i], ui, &sides[j], uj)
-                };
-                let c = match contact {
-                    Ok(c) => c,
-                    Err(RiemannError::Vacuum { .. }) if vacuum == VacuumTreatment::Separate => {
-                        vacuum_contact(&gas, (ui, a.sound), (uj, b.sound))
-                    }
-                    Err(source) => return Err(StepError::Riemann { i, j, time, source }),
-                };
-                let two_f = two * f;
-                let k_ij = two_f * a.inv_rho * b.inv_rho;
-                let (dvi, dvj) = (c.u - ui, uj - c.u);
-                let approach = ui - uj;
-                let signal = a.sound + b.sound + three * if approach > T::zero() { approach } else { T::zero() };
-                let to_i = Rates {
-                    drho: if continuity { two_f * a.rho * b.m * b.inv_rho * dvi } else { T::zero() },
-                    dv: e * (k_ij * b.m * (c.p - lambda * a.p)),
-                    de: k_ij * b.m * (mu1 * c.p + mu2 * a.p) * dvi,
-                    signal,
-                };
-                let to_j = Rates {
-                    drho: if continuity { two_f * b.rho * a.m * a.inv_rho * dvj } else { T::zero() },
-                    dv: e * (-k_ij * a.m * (c.p - lambda * b.p)),
-                    de: k_ij * a.m * (mu1 * c.p + mu2 * b.p) * dvj,
-                    signal,
-                };
-                Ok((to_i, to_j))
-            },
-        )
+            &mut w.needed,
+            |_| Mark(false),
+            |pr| Ok((schedule.active[pr.i] || schedule.active[pr.j]).then_some((Mark(true), Mark(true)))),
+        );
+        w.needed_mask.clear();
+        w.needed_mask.extend(w.needed.iter().map(|m| m.0));
+        if origins.is_empty() {
+            return;
+        }
+        // A ghost in a scheduled pair reads its source's slopes.
+        for pr in nbrs.pairs() {
+            if pr.j >= n
+                && (schedule.active[pr.i] || schedule.active[pr.j])
+                && let GhostOrigin::Image { source, .. } = origins[pr.j - n]
+            {
+                w.needed_mask[source as usize] = true;
+            }
+        }
+    }
+
+    /// What the pair terms read, borrowed from the prepared buffers, and the
+    /// buffers of the two pair loops (over all pairs, over the scheduled ones).
+    fn pair_terms<'a>(
+        &'a mut self,
+        sys: &'a ParticleSystem<D, T>,
+        time: f64,
+    ) -> (PairTerms<'a, D, T, L, R>, PairLoops<'a, D, T>) {
+        let w = &mut self.work;
+        let terms = PairTerms {
+            particles: &w.particles,
+            sides: &w.sides,
+            slopes: &w.slopes,
+            solver: &self.solver,
+            gas: sys.gas(),
+            own_extent: self.reconstruction == Reconstruction::OwnExtent,
+            monotone: self.reconstruction == Reconstruction::Monotone,
+            continuity: self.density == DensityMode::Continuity,
+            vacuum: self.vacuum,
+            weights: (self.weights.lambda, self.weights.mu1, self.weights.mu2()),
+            time,
+            limiter: PhantomData,
+        };
+        (terms, (&mut w.pairs, &mut w.scheduled))
+    }
+}
+
+/// The buffers of the loop over all pairs and of the scheduled one.
+type PairLoops<'a, const D: usize, T> = (&'a mut PairLoop<Rates<D, T>>, &'a mut PairLoop<Impulses<D, T>>);
+
+/// The pair terms of eqs. 3.1 to 3.3, with what they read: one code for the
+/// loop over all pairs and for the active pairs of individual time steps.
+struct PairTerms<'a, const D: usize, T: Real, L, R: RiemannSolver<T>> {
+    particles: &'a [PairParticle<D, T>],
+    sides: &'a [R::Side],
+    slopes: &'a [SVector<T, D>],
+    solver: &'a R,
+    gas: &'a IdealGas<T>,
+    own_extent: bool,
+    monotone: bool,
+    continuity: bool,
+    vacuum: VacuumTreatment,
+    /// $\lambda$, $\mu\_1$, $\mu\_2$.
+    weights: (T, T, T),
+    time: f64,
+    limiter: PhantomData<L>,
+}
+
+impl<const D: usize, T: Real, L: Limiter<D, T>, R: RiemannSolver<T>> PairTerms<'_, D, T, L, R> {
+    /// A particle's sums before its pairs: its own sound speed floors the
+    /// signal speed (see `StandardSph`).
+    #[inline(always)]
+    fn init(&self, i: usize) -> Rates<D, T> {
+        Rates { signal: self.particles[i].sound, ..Rates::default() }
+    }
+
+    /// The pair's contributions to $i$ and to $j$.
+    #[inline(always)]
+    fn pair(&self, pr: &Pair<T>) -> Result<(Rates<D, T>, Rates<D, T>), StepError> {
+        let (i, j, f) = (pr.i, pr.j, pr.dw);
+        let (particles, sides, slopes, solver, gas) = (self.particles, self.sides, self.slopes, self.solver, self.gas);
+        let (own_extent, monotone, continuity, vacuum, time) =
+            (self.own_extent, self.monotone, self.continuity, self.vacuum, self.time);
+        let (lambda, mu1, mu2) = self.weights;
+        let (two, three) = (lit::<T>(2.0), lit::<T>(3.0));
+        let nf = field_count(D);
+        let (a, b) = (&particles[i], &particles[j]);
+        let d = b.x - a.x;
+        let (r, e) = separation(&d);
+        let (ui, uj) = (a.v.dot(&e), b.v.dot(&e));
+        let contact = if L::NEEDS_SLOPES {
+            // Taylor expansion of each particle towards A_ij (eq. 3.8), as far
+            // as the reconstruction says, then bounded (`Reconstruction`).
+            let inv_sum = T::one() / (a.radius + b.radius);
+            let share_i = a.radius * inv_sum;
+            let (reach_i, reach_j) = (r * share_i, r * b.radius * inv_sum);
+            let to_a_i = e * if own_extent { reach_i.min(a.radius) } else { reach_i };
+            let to_a_j = -e * if own_extent { reach_j.min(b.radius) } else { reach_j };
+            let meet = |qi: T, qj: T| monotone.then(|| qi + share_i * (qj - qi));
+            let states = |xl: T, xr: T, qi: T, qj: T| pair_states(xl, xr, qi, qj, meet(qi, qj));
+            let (si, sj) = (&slopes[i * nf..(i + 1) * nf], &slopes[j * nf..(j + 1) * nf]);
+            let (rho_l, rho_r) = states(a.rho + si[RHO].dot(&to_a_i), b.rho + sj[RHO].dot(&to_a_j), a.rho, b.rho);
+            let (p_l, p_r) = states(a.p + si[P].dot(&to_a_i), b.p + sj[P].dot(&to_a_j), a.p, b.p);
+            let mut du_l = T::zero();
+            let mut du_r = T::zero();
+            for k in 0..D {
+                du_l += e[k] * si[V + k].dot(&to_a_i);
+                du_r += e[k] * sj[V + k].dot(&to_a_j);
+            }
+            let (u_l, u_r) = states(ui + du_l, uj + du_r, ui, uj);
+            let left = solver.prepare(gas, rho_l, p_l);
+            let right = solver.prepare(gas, rho_r, p_r);
+            match solver.contact(gas, &left, u_l, &right, u_r) {
+                Err(RiemannError::Vacuum { .. }) => {
+                    let (left, right) = (solver.prepare(gas, a.rho, a.p), solver.prepare(gas, b.rho, b.p));
+                    solver.contact(gas, &left, ui, &right, uj)
+                }
+                other => other,
+            }
+        } else {
+            solver.contact(gas, &sides[i], ui, &sides[j], uj)
+        };
+        let c = match contact {
+            Ok(c) => c,
+            Err(RiemannError::Vacuum { .. }) if vacuum == VacuumTreatment::Separate => {
+                vacuum_contact(gas, (ui, a.sound), (uj, b.sound))
+            }
+            Err(source) => return Err(StepError::Riemann { i, j, time, source }),
+        };
+        let two_f = two * f;
+        let k_ij = two_f * a.inv_rho * b.inv_rho;
+        let (dvi, dvj) = (c.u - ui, uj - c.u);
+        let approach = ui - uj;
+        let signal = a.sound + b.sound + three * if approach > T::zero() { approach } else { T::zero() };
+        let to_i = Rates {
+            drho: if continuity { two_f * a.rho * b.m * b.inv_rho * dvi } else { T::zero() },
+            dv: e * (k_ij * b.m * (c.p - lambda * a.p)),
+            de: k_ij * b.m * (mu1 * c.p + mu2 * a.p) * dvi,
+            signal,
+        };
+        let to_j = Rates {
+            drho: if continuity { two_f * b.rho * a.m * a.inv_rho * dvj } else { T::zero() },
+            dv: e * (-k_ij * a.m * (c.p - lambda * b.p)),
+            de: k_ij * a.m * (mu1 * c.p + mu2 * b.p) * dvj,
+            signal,
+        };
+        Ok((to_i, to_j))
     }
 }
 

@@ -19,10 +19,12 @@
 
 mod contact;
 pub(crate) mod pairs;
+mod schedule;
 mod standard;
 mod weights;
 
 pub use contact::{ContactSph, Reconstruction, VacuumTreatment};
+pub use schedule::{Impulses, Schedule};
 pub use standard::{ArtificialViscosity, SphForm, StandardSph};
 pub use weights::Weights;
 
@@ -60,6 +62,14 @@ pub struct Rates<const D: usize, T: Real = f64> {
 impl<const D: usize, T: Real> Default for Rates<D, T> {
     fn default() -> Self {
         Self { drho: T::zero(), dv: SVector::zeros(), de: T::zero(), signal: T::zero() }
+    }
+}
+
+impl<const D: usize, T: Real> Rates<D, T> {
+    /// The rates times `w` (a time, for an impulse), without a signal speed.
+    #[inline(always)]
+    pub fn scaled(&self, w: T) -> Self {
+        Self { drho: self.drho * w, dv: self.dv * w, de: self.de * w, signal: T::zero() }
     }
 }
 
@@ -108,6 +118,33 @@ pub trait Scheme<const D: usize, T: Real = f64> {
         time: f64,
         out: &mut [Rates<D, T>],
     ) -> Result<(), StepError>;
+
+    /// Whether the scheme implements [`scheduled_rates`](Scheme::scheduled_rates),
+    /// which individual time steps need.
+    fn supports_individual_steps(&self) -> bool {
+        false
+    }
+
+    /// The rates and weighted pair terms of one evaluation with individual
+    /// time steps: like [`rates`](Scheme::rates), but only the pairs with an
+    /// active particle are evaluated, and each pair's two contributions go
+    /// to both particles as [`Impulses::weighted`] with the pair's
+    /// [`Schedule::weights`]. `out` holds one entry per fluid particle.
+    ///
+    /// The default refuses ([`StepError::Unsupported`]); a scheme that
+    /// implements it says so in
+    /// [`supports_individual_steps`](Scheme::supports_individual_steps).
+    fn scheduled_rates(
+        &mut self,
+        sys: &ParticleSystem<D, T>,
+        nbrs: &Neighbours<T>,
+        exec: Execution,
+        schedule: &Schedule<'_>,
+        out: &mut [Impulses<D, T>],
+    ) -> Result<(), StepError> {
+        let _ = (sys, nbrs, exec, out);
+        Err(StepError::Unsupported { what: "individual time steps with this scheme", time: schedule.time })
+    }
 }
 
 /// Density by summation (eq. 2.9), $\rho\_i = \sum\_j m\_j W(r\_{ij}, h\_{ij})$,

@@ -54,6 +54,24 @@ impl<C: Copy + AddAssign + Send + Sync> PairLoop<C> {
         I: Fn(usize) -> C + Sync,
         P: Fn(&Pair<T>) -> Result<(C, C), StepError> + Sync,
     {
+        self.run_some(exec, nbrs, out, init, |pr| pair(pr).map(Some))
+    }
+
+    /// [`run`](Self::run) for the pairs that `pair` does not skip: a pair
+    /// whose result is `Ok(None)` contributes nothing (the active-set loops of
+    /// individual time steps).
+    pub fn run_some<T: Real, I, P>(
+        &mut self,
+        exec: Execution,
+        nbrs: &Neighbours<T>,
+        out: &mut [C],
+        init: I,
+        pair: P,
+    ) -> Result<(), StepError>
+    where
+        I: Fn(usize) -> C + Sync,
+        P: Fn(&Pair<T>) -> Result<Option<(C, C)>, StepError> + Sync,
+    {
         let n_fluid = out.len();
         let len = nbrs.chunk_len();
         self.spills.resize_with(nbrs.chunks.len(), Spill::default);
@@ -68,7 +86,7 @@ impl<C: Copy + AddAssign + Send + Sync> PairLoop<C> {
                 for pr in chunk.pairs_of(i) {
                     let j = pr.j;
                     match pair(&pr) {
-                        Ok((ci, cj)) => {
+                        Ok(Some((ci, cj))) => {
                             local[i - chunk.start] += ci;
                             if j >= chunk.start && j < chunk.end {
                                 local[j - chunk.start] += cj;
@@ -76,6 +94,7 @@ impl<C: Copy + AddAssign + Send + Sync> PairLoop<C> {
                                 spill.items.push((j as u32, cj));
                             }
                         }
+                        Ok(None) => {}
                         Err(e) => {
                             spill.error = Some(e);
                             return;

@@ -9,6 +9,7 @@ mod common;
 mod conservation;
 mod contact;
 mod f32;
+mod individual;
 mod integrator;
 mod kernel;
 mod kh;

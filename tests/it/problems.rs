@@ -25,19 +25,19 @@ fn gradient() -> RunConfig {
 
 /// The Sedov blast at `n` per unit length, advancing total energy: the
 /// outcome and its score.
-fn sedov_run<const D: usize>(n: f64) -> (RunOutcome<D>, SedovScore) {
+pub(crate) fn sedov_run<const D: usize>(n: f64, stepping: Stepping) -> (RunOutcome<D>, SedovScore) {
     let scene = sedov::<D>(GAMMA, LatticeKind::Cubic, n, 1.2, 1.0, 1.0, 1e-6, 2.5 / n).unwrap();
-    let cfg = RunConfig { energy: EnergyVariable::Total, ..gradient() };
+    let cfg = RunConfig { energy: EnergyVariable::Total, stepping, ..gradient() };
     let out = run(&scene, &cfg);
     let blast = Sedov::<D>::new(GAMMA, 1.0, 1.0, SVector::repeat(0.5)).unwrap();
     let score = SedovScore::measure(&out.system, &blast, scene.t_end, &Quintic);
-    println!("sedov {D}D n = {n}: {} steps, {score:?}", out.steps);
+    println!("sedov {D}D n = {n} {stepping:?}: {} steps, {} updates, {score:?}", out.steps, out.updates);
     (out, score)
 }
 
 /// Mass, momentum and total energy of the run's start and end agree to
 /// round-off (relative to the totals; momentum against $\sqrt{2 E M}$).
-fn assert_conserved<const D: usize>(out: &RunOutcome<D>) {
+pub(crate) fn assert_conserved<const D: usize>(out: &RunOutcome<D>) {
     let (a, b) = (&out.initial, &out.system);
     let (m, e) = (a.total_mass(), a.total_energy());
     let dm = (b.total_mass() - m).abs() / m;
@@ -50,7 +50,7 @@ fn assert_conserved<const D: usize>(out: &RunOutcome<D>) {
 /// The checks every Sedov run must pass: shock radius within `radius_tol`
 /// of the exact, binned peak at least 90 % of the smoothed exact profile's,
 /// anisotropy below 2 %, pressure positive.
-fn assert_sedov(s: &SedovScore, radius_tol: f64) {
+pub(crate) fn assert_sedov(s: &SedovScore, radius_tol: f64) {
     let dr = s.shock_radius / s.exact_radius - 1.0;
     assert!(dr.abs() < radius_tol, "shock radius {:.4} against {:.4} ({dr:+.3})", s.shock_radius, s.exact_radius);
     assert!(
@@ -66,7 +66,7 @@ fn assert_sedov(s: &SedovScore, radius_tol: f64) {
 #[test]
 fn the_sedov_blast_in_2d_matches_the_similarity_solution_and_conserves() {
     for n in [64.0, 128.0] {
-        let (out, score) = sedov_run::<2>(n);
+        let (out, score) = sedov_run::<2>(n, Stepping::Global);
         assert_sedov(&score, 0.02);
         assert_conserved(&out);
     }
@@ -74,7 +74,7 @@ fn the_sedov_blast_in_2d_matches_the_similarity_solution_and_conserves() {
 
 #[test]
 fn the_sedov_blast_in_3d_matches_the_similarity_solution_and_conserves() {
-    let (out, score) = sedov_run::<3>(32.0);
+    let (out, score) = sedov_run::<3>(32.0, Stepping::Global);
     assert_sedov(&score, 0.03);
     assert_conserved(&out);
 }
@@ -93,18 +93,17 @@ fn the_sedov_deposit_holds_exactly_the_blast_energy() {
 }
 
 /// Noh's implosion at `n` per unit length with the limited gradient: the final state and its score.
-fn noh_run<const D: usize>(n: f64) -> (ParticleSystem<D>, NohScore) {
+pub(crate) fn noh_run<const D: usize>(n: f64, stepping: Stepping) -> (RunOutcome<D>, NohScore) {
     let scene = noh::<D>(GAMMA, LatticeKind::Cubic, n, 1.2, 1e-6).unwrap();
-    let out = run(&scene, &gradient());
+    let out = run(&scene, &RunConfig { stepping, ..gradient() });
     let s = NohScore::measure(&out.system, &Noh::<D>::new(GAMMA, 1.0, 1.0, SVector::zeros()), scene.t_end);
-    println!("noh {D}D n = {n}: {} steps, {s:?}", out.steps);
-    (out.system, s)
+    println!("noh {D}D n = {n} {stepping:?}: {} steps, {} updates, {s:?}", out.steps, out.updates);
+    (out, s)
 }
 
-#[test]
-fn noh_in_2d_reaches_the_post_shock_density() {
-    // PySPH's set-up: 100 by 100 on [-1, 1]^2.
-    let (_, s) = noh_run::<2>(50.0);
+/// The checks of Noh's implosion in 2D: mean shocked density within 5 %
+/// of 16, central deficit below 25 %, shock within 3 %.
+fn assert_noh_2d(s: &NohScore) {
     assert!((s.mean_rho_shocked / 16.0 - 1.0).abs() < 0.05, "mean shocked density {:.3}", s.mean_rho_shocked);
     assert!(s.centre_deficit < 0.25, "centre deficit {:.3}", s.centre_deficit);
     let dr = s.shock_radius / s.exact_radius - 1.0;
@@ -112,9 +111,16 @@ fn noh_in_2d_reaches_the_post_shock_density() {
 }
 
 #[test]
+fn noh_in_2d_reaches_the_post_shock_density() {
+    // PySPH's set-up: 100 by 100 on [-1, 1]^2.
+    let (_, s) = noh_run::<2>(50.0, Stepping::Global);
+    assert_noh_2d(&s);
+}
+
+#[test]
 fn noh_in_3d_runs_to_its_end() {
-    let (sys, s) = noh_run::<3>(12.0);
-    assert!(sys.pressures().iter().all(|p| *p > 0.0));
+    let (out, s) = noh_run::<3>(12.0, Stepping::Global);
+    assert!(out.system.pressures().iter().all(|p| *p > 0.0));
     // Coarse (a shock radius of 1.2 spacings), but compressed well past the inflow's 4x.
     assert!(s.mean_rho_shocked > 16.0, "mean shocked density {:.3}", s.mean_rho_shocked);
 }
