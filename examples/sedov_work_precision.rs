@@ -64,7 +64,12 @@ fn main() {
     let mut curves: Vec<plot::Curve> = modes
         .iter()
         .enumerate()
-        .map(|(k, (name, _))| plot::Curve { label: format!("contact SPH, {name} steps"), points: vec![], colour: k + 1, markers: true })
+        .map(|(k, (name, _))| plot::Curve {
+            label: format!("contact SPH, {name} steps"),
+            points: vec![],
+            colour: k + 1,
+            markers: true,
+        })
         .collect();
     println!("| N | steps | particle updates | wall s | L1(rho) | shock radius | energy drift |");
     println!("|---|---|---|---|---|---|---|");
@@ -107,12 +112,21 @@ fn main() {
         }
     }
     for (k, (label, wall, l1)) in PEERS.iter().enumerate() {
-        curves.push(plot::Curve { label: format!("{label} (not side by side)"), points: vec![(*wall, *l1)], colour: k + 3, markers: true });
+        curves.push(plot::Curve {
+            label: format!("{label} (not side by side)"),
+            points: vec![(*wall, *l1)],
+            colour: k + 3,
+            markers: true,
+        });
     }
     let svg = format!("{out_dir}/sedov3d_work_precision.svg");
-    if let Err(e) =
-        plot::loglog(&svg, "Sedov 3D, t = 0.05: L1(rho) against wall time", "wall time [s]", "L1(rho), r < 1.2 R", &curves)
-    {
+    if let Err(e) = plot::loglog(
+        &svg,
+        "Sedov 3D, t = 0.05: L1(rho) against wall time",
+        "wall time [s]",
+        "L1(rho), r < 1.2 R",
+        &curves,
+    ) {
         eprintln!("could not draw {svg}: {e}");
     }
     eprintln!("table in {csv_path}, diagram in {svg}");

@@ -18,7 +18,8 @@
 //! - `--dt DT`, `--cfl C`, or `--dt paper` (the paper's step where it gives one)
 //! - `--method leapfrog|ssp-rk2`: the time-stepping method (default leapfrog)
 //! - `--timestep global|individual`: one step for all particles (default) or
-//!   power-of-two individual steps (`Stepping::Individual`; leapfrog and a CFL step only)
+//!   power-of-two individual steps (`Stepping::Individual`; leapfrog and a CFL step only),
+//!   `--neighbour-levels A`: their limiter's factor $2^A$ between neighbours (default 1)
 //! - `--paper`: the paper's $h_0$ and time step where it gives them
 //! - `--boundary none|dummy|wall|periodic` (WC has its walls)
 //! - `--threads` (all cores, with the `rayon` feature)

@@ -22,6 +22,8 @@
 //! - `--seed S`: seed of the random tubes (default 2013)
 //! - `--density summation|continuity`: contact SPH's density (default
 //!   summation, the crate's default)
+//! - `--timestep global|individual`: the random tubes' time steps (default
+//!   global; with individual steps each tube runs its 200 base steps)
 //! - `--quiet-steps N`: steps of the quiet run (default 100000; 0 skips it),
 //!   `--quiet-particles N` (default 100)
 //! - `--skip-tubes`, `--skip-extremes`
@@ -59,7 +61,7 @@ use contact_sph::scene::{
     BoundaryChoice, DEFAULT_CFL, DEFAULT_H_FACTOR, LimiterChoice, LimiterVisitor, QuietGas, RunConfig, StepChoice,
     Variant, cases,
 };
-use contact_sph::testing::{Problem, invalid_field, panic_text, run_checked};
+use contact_sph::testing::{Problem, invalid_field, panic_text, run_checked_with};
 use contact_sph::*;
 
 const CFL: f64 = DEFAULT_CFL;
@@ -73,6 +75,7 @@ struct Options {
     vacuum_cases: Option<usize>,
     seed: u64,
     density: DensityMode,
+    stepping: Stepping,
     quiet_steps: usize,
     quiet_particles: usize,
     tubes: bool,
@@ -86,6 +89,7 @@ fn parse() -> Options {
             .value("--vacuum-cases", "N", "vacuum-generating tubes (default a quarter of --cases)")
             .value("--seed", "S", "seed of the random tubes (default 2013)")
             .value("--density", "MODE", "contact SPH's density: summation (default) or continuity")
+            .value("--timestep", "MODE", "the random tubes' steps: global (default) or individual (200 base steps)")
             .value("--quiet-steps", "N", "steps of the quiet run (default 100000; 0 skips it)")
             .value("--quiet-particles", "N", "particles of the quiet run (default 100, at least 10)")
             .switch("--skip-tubes", "no random tubes")
@@ -97,6 +101,12 @@ fn parse() -> Options {
         vacuum_cases: args.size("--vacuum-cases", 0),
         seed: args.count("--seed", 0).unwrap_or(2013),
         density: args.choice("--density", &densities).unwrap_or(DensityMode::Summation),
+        stepping: args
+            .choice(
+                "--timestep",
+                &[("global", Stepping::Global), ("individual", Stepping::Individual(IndividualSteps::new()))],
+            )
+            .unwrap_or_default(),
         quiet_steps: args.size("--quiet-steps", 0).unwrap_or(100_000),
         quiet_particles: args.size("--quiet-particles", 0).unwrap_or(100).max(10),
         tubes: !args.has("--skip-tubes"),
@@ -126,20 +136,25 @@ impl Rng {
 type Outcome = contact_sph::testing::Outcome<1>;
 
 /// `TUBE_STEPS` checked steps at the default CFL.
-fn run_steps<S: Scheme<1>, B: BoundaryHandler<1>>(scheme: S, boundary: B, sys: ParticleSystem<1>) -> Outcome {
-    run_checked(scheme, boundary, sys, TimeStep::Cfl(CFL), TUBE_STEPS)
+fn run_steps<S: Scheme<1>, B: BoundaryHandler<1>>(
+    scheme: S,
+    boundary: B,
+    sys: ParticleSystem<1>,
+    stepping: Stepping,
+) -> Outcome {
+    run_checked_with(scheme, boundary, sys, TimeStep::Cfl(CFL), TUBE_STEPS, stepping)
 }
 
-fn run_contact(l: LimiterChoice, density: DensityMode, sys: ParticleSystem<1>) -> Outcome {
-    struct Run(DensityMode, ParticleSystem<1>);
+fn run_contact(l: LimiterChoice, density: DensityMode, stepping: Stepping, sys: ParticleSystem<1>) -> Outcome {
+    struct Run(DensityMode, Stepping, ParticleSystem<1>);
     impl LimiterVisitor for Run {
         type Output = Outcome;
         fn visit<L: Limiter<1>>(self, l: L) -> Outcome {
             let b = DummyParticles::new(0.0, 1.0).expect("valid domain");
-            run_steps(ContactSph::with_limiter(l).with_density(self.0), b, self.1)
+            run_steps(ContactSph::with_limiter(l).with_density(self.0), b, self.2, self.1)
         }
     }
-    l.visit(Run(density, sys))
+    l.visit(Run(density, stepping, sys))
 }
 
 /// A random tube: a Riemann problem on [0, 1] split at 0.5.
@@ -231,7 +246,7 @@ fn tube_family(title: &str, n: usize, vacuum: bool, opts: &Options, rng: &mut Rn
         let mut failed: Vec<&str> = Vec::new();
         let mut first = None;
         for (k, l) in LimiterChoice::ALL.into_iter().enumerate() {
-            let o = run_contact(l, opts.density, sys.clone());
+            let o = run_contact(l, opts.density, opts.stepping, sys.clone());
             let violation = match &o {
                 Outcome::Broken(msg) => Some(format!("broken: {msg}")),
                 Outcome::Refused(e) if !vacuum && l != LimiterChoice::None => Some(format!("refused: {e}")),

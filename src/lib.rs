@@ -21,7 +21,8 @@
 //! particles (structure of arrays, generic over dimension `D` and scalar
 //! `T`), a [`Scheme`] ([`ContactSph`] or the conventional [`StandardSph`])
 //! turns them into time derivatives, and the [`Integrator`] owns time
-//! (kick-drift-kick leapfrog, one evaluation per step, or SSP-RK2).
+//! (kick-drift-kick leapfrog, one evaluation per step, or SSP-RK2; one step
+//! for all particles or [individual power-of-two steps](Stepping::Individual)).
 //! [`scene`] holds the paper's test cases, multi-dimensional scenes on
 //! lattices ([`scene::multid`]), the standard multi-D problems with their
 //! exact solutions ([`scene::Sedov`], [`scene::Noh`], [`scene::Gresho`], the

@@ -49,7 +49,7 @@ pub const STUDY_NOTE: &str = "--h-factor replaces every scene's own; --paper set
                               --boundary applies to the tubes (WC has its walls).";
 
 /// The flags that pick how a scene is run (a [`RunConfig`]).
-pub const RUN_FLAGS: [&str; 15] = [
+pub const RUN_FLAGS: [&str; 16] = [
     "--scheme",
     "--limiter",
     "--lambda",
@@ -63,6 +63,7 @@ pub const RUN_FLAGS: [&str; 15] = [
     "--paper",
     "--method",
     "--timestep",
+    "--neighbour-levels",
     "--boundary",
     "--threads",
 ];
@@ -101,6 +102,11 @@ pub fn declare(mut spec: Spec, names: &[&str]) -> Spec {
                 "--timestep",
                 "MODE",
                 "global (default: every particle at the smallest step) or individual (power-of-two steps per particle)",
+            ),
+            "--neighbour-levels" => spec.value(
+                "--neighbour-levels",
+                "A",
+                "individual steps: neighbouring steps within a factor 2^A (default 1)",
             ),
             "--boundary" => spec.value("--boundary", "NAME", "the ends: none, dummy (default), wall, periodic"),
             "--threads" => spec.switch("--threads", "all cores (with the rayon feature)"),
@@ -155,12 +161,11 @@ pub fn run_config(args: &Args) -> RunConfig {
     }
     let methods = [("leapfrog", Method::Leapfrog), ("ssp-rk2", Method::SspRk2)];
     config.method = args.choice("--method", &methods).unwrap_or(config.method);
-    let spread: u32 = std::env::var("CSPH_SPREAD").ok().and_then(|v| v.parse().ok()).unwrap_or(10);
-    let nl: u32 = std::env::var("CSPH_NL").ok().and_then(|v| v.parse().ok()).unwrap_or(1);
-    let steppings = [
-        ("global", Stepping::Global),
-        ("individual", Stepping::Individual(IndividualSteps::new().with_spread(spread).with_neighbour_levels(nl))),
-    ];
+    let mut individual = IndividualSteps::new();
+    if let Some(a) = args.size("--neighbour-levels", 1) {
+        individual = individual.with_neighbour_levels(a as u32);
+    }
+    let steppings = [("global", Stepping::Global), ("individual", Stepping::Individual(individual))];
     config.stepping = args.choice("--timestep", &steppings).unwrap_or(config.stepping);
     let boundaries = [
         ("none", BoundaryChoice::None),

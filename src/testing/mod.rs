@@ -115,7 +115,7 @@ pub use checks::{
     check_entry_points_agree, check_equal_states, check_galilean_invariance, check_mirror_symmetry, check_monotonicity,
     check_rejects_invalid_state, check_scale_invariance,
 };
-pub use runs::{Outcome, invalid_field, panic_text, run_checked};
+pub use runs::{Outcome, invalid_field, panic_text, run_checked, run_checked_with};
 pub use strategies::{
     density, gamma, invalid_problem, invalid_value, invalid_velocity, near_equal_problem, non_vacuum_problem, pressure,
     problem, vacuum_problem,

@@ -46,9 +46,26 @@ pub enum Outcome<const D: usize> {
 pub fn run_checked<const D: usize, S, B>(
     scheme: S,
     boundary: B,
+    sys: crate::particles::ParticleSystem<D, f64>,
+    dt: crate::integrator::TimeStep<f64>,
+    steps: usize,
+) -> Outcome<D>
+where
+    S: crate::scheme::Scheme<D, f64>,
+    B: crate::boundary::BoundaryHandler<D, f64>,
+{
+    run_checked_with(scheme, boundary, sys, dt, steps, crate::integrator::Stepping::Global)
+}
+
+/// [`run_checked`] with global or individual time steps (`steps` counts
+/// base steps with individual ones).
+pub fn run_checked_with<const D: usize, S, B>(
+    scheme: S,
+    boundary: B,
     mut sys: crate::particles::ParticleSystem<D, f64>,
     dt: crate::integrator::TimeStep<f64>,
     steps: usize,
+    stepping: crate::integrator::Stepping,
 ) -> Outcome<D>
 where
     S: crate::scheme::Scheme<D, f64>,
@@ -57,7 +74,7 @@ where
     use std::panic::{AssertUnwindSafe, catch_unwind};
     type Checked<const D: usize> = Result<Result<crate::particles::ParticleSystem<D, f64>, String>, crate::Error>;
     let result = catch_unwind(AssertUnwindSafe(move || -> Checked<D> {
-        let mut integ = crate::integrator::Integrator::new(scheme, boundary, dt, &mut sys)?;
+        let mut integ = crate::integrator::Integrator::new(scheme, boundary, dt, &mut sys)?.with_stepping(stepping)?;
         if let Some(bad) = invalid_field(&sys) {
             return Ok(Err(format!("after Integrator::new: {bad}")));
         }
