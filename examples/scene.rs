@@ -58,7 +58,8 @@
 //! - `--evolve internal|total`: the energy variable (`EnergyVariable`;
 //!   total conserves total energy to round-off)
 //! - `--timestep global|individual`: one step for all particles (default)
-//!   or power-of-two individual steps (`Stepping::Individual`)
+//!   or power-of-two individual steps (`Stepping::Individual`); `--spread S`:
+//!   their base step at most $2^S$ times the smallest step (default 10)
 //! - `--kernel quintic|cubic` (default quintic), `--h-factor ETA` ($h = \eta (m/\rho)^{1/D}$, default 1.2),
 //!   `--cfl C` (default 0.8), `--gamma G`, `--t-end T`, `--boundary periodic|wall|dummy`
 //! - `--width W` (sod's transverse period), `--bulk VX,VY[,VZ]` (a uniform
@@ -86,7 +87,7 @@
 //! The JSON line has `scene`, `name` (the scene's, e.g.
 //! `T42-2d`), `dim`, `lattice`, `limiter`, `kernel`, `h_factor`, `reconstruction`, `boundary`,
 //! `n` (per unit length), `n_particles` (fluid), `t_end`, `steps`,
-//! `pair_solves`, `updates` (particle updates), `timestep`, `wall_s` (the time stepping alone), `ns_per_pair`
+//! `pair_solves`, `updates` (particle updates), `evaluations`, `timestep`, `wall_s` (the time stepping alone), `ns_per_pair`
 //! (`wall_s / pair_solves` in ns) and the scene's metrics:
 //! - sod: `case`, `l1_rho`, `l1_v` (mean $|v - v\_{exact}|$), `l1_p` against
 //!   the exact planar solution over the particles whose $x$ lies in the 1D
@@ -351,6 +352,7 @@ fn run<const D: usize>(o: &Options) {
         .int("steps", outcome.steps)
         .int("pair_solves", outcome.pair_solves)
         .int("updates", outcome.updates)
+        .int("evaluations", outcome.evaluations)
         .text("timestep", if matches!(o.stepping, contact_sph::Stepping::Global) { "global" } else { "individual" })
         .num("wall_s", outcome.wall_s)
         .num("ns_per_pair", outcome.wall_s / outcome.pair_solves as f64 * 1e9);

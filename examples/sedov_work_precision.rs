@@ -15,7 +15,7 @@
 //! The error is L1(rho) of the particles over r < 1.2 R against the
 //! similarity solution (`scene::radial::SedovScore`).
 //!
-//! Prints a Markdown table (N, mode, steps, particle updates, wall time,
+//! Prints a Markdown table (N, mode, steps, evaluations, particle updates, wall time,
 //! L1(rho), shock radius error, energy drift) and writes
 //! `sedov3d_work_precision.csv` and `sedov3d_work_precision.svg` to `--out`
 //! (default `out/sedov_work_precision`): L1(rho) against wall time, log-log,
@@ -71,8 +71,8 @@ fn main() {
             markers: true,
         })
         .collect();
-    println!("| N | steps | particle updates | wall s | L1(rho) | shock radius | energy drift |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| N | steps | evaluations | particle updates | wall s | L1(rho) | shock radius | energy drift |");
+    println!("|---|---|---|---|---|---|---|---|");
     for &n in &sizes {
         for (k, (name, stepping)) in modes.iter().enumerate() {
             let scene = sedov::<3>(GAMMA, LatticeKind::Cubic, n, 1.2, 1.0, 1.0, 1e-6, 2.5 / n)
@@ -95,8 +95,9 @@ fn main() {
             let drift = (out.system.total_energy() - out.initial.total_energy()) / out.initial.total_energy();
             eprintln!("{:.2} s, L1(rho) {:.4}", out.wall_s, s.l1_rho);
             println!(
-                "| {n}^3 {name} | {} | {:.3e} | {:.2} | {:.4} | {:+.2} % | {drift:.1e} |",
+                "| {n}^3 {name} | {} | {} | {:.3e} | {:.2} | {:.4} | {:+.2} % | {drift:.1e} |",
                 out.steps,
+                out.evaluations,
                 out.updates as f64,
                 out.wall_s,
                 s.l1_rho,

@@ -162,6 +162,7 @@ pub fn spec() -> Spec {
         .value("--density", "MODE", "summation (contact SPH's default) or continuity")
         .value("--evolve", "VAR", "the energy variable: internal (default) or total (total energy conserved to round-off)")
         .value("--timestep", "MODE", "global (default: every particle at the smallest step) or individual (power-of-two steps per particle)")
+        .value("--spread", "S", "individual steps: the base step at most 2^S times the smallest step (default 10)")
         .switch("--threads", "all cores (with the rayon feature)")
         .value("--out", "FILE.csv", "write the final fluid: x,y[,z],rho,vx,vy[,vz],p,e,m,h, by particle id")
         .value("--vtk", "DIR", "write a VTK series DIR/NAME_NNNNN.vtu and DIR/NAME.pvd (the vtk feature)")
@@ -315,10 +316,15 @@ pub fn parse(args: &Args) -> Options {
             .choice("--evolve", &[("internal", EnergyVariable::Internal), ("total", EnergyVariable::Total)])
             .unwrap_or_default(),
         stepping: args
-            .choice(
-                "--timestep",
-                &[("global", Stepping::Global), ("individual", Stepping::Individual(IndividualSteps::new()))],
-            )
+            .choice("--timestep", &[("global", false), ("individual", true)])
+            .filter(|&individual| individual)
+            .map(|_| {
+                let mut steps = IndividualSteps::new();
+                if let Some(s) = args.size("--spread", 0) {
+                    steps = steps.with_spread(s as u32);
+                }
+                Stepping::Individual(steps)
+            })
             .unwrap_or_default(),
         out: args.text("--out").map(String::from),
         vtk,

@@ -97,6 +97,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         self.rates.resize(sys.len(), Rates::default());
         self.scheme.rates(sys, &self.nbrs, self.exec, time, &mut self.rates)?;
         self.stats.pair_evaluations += self.nbrs.pair_count() as u64;
+        self.stats.evaluations += 1;
         Ok(())
     }
 }

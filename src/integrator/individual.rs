@@ -41,13 +41,17 @@ pub enum Stepping {
 ///
 /// A step with few active particles evaluates only their pairs (with the
 /// weights of [`Schedule`], which keep mass, momentum and, with the
-/// conservative weights and [`EnergyVariable::Total`], total energy
+/// conservative weights and [`EnergyVariable::Total`](super::EnergyVariable::Total), total energy
 /// conserved to round-off); inactive particles are drifted and predicted
 /// for their active neighbours. See `docs/method.md` for the scheme and why
 /// it conserves.
 ///
-/// The base step is the largest particle step at the last synchronisation,
-/// but at most $2^s$ times the smallest (`s` = [`spread`](IndividualSteps::spread)).
+/// The base step is the smallest particle step at the last
+/// synchronisation times the smallest power of two that covers the largest,
+/// but at most $2^s$ (`s` = [`spread`](IndividualSteps::spread)): the most
+/// constrained particle steps as a global step would, none shorter. A base
+/// step that would take more than $2^{s + 10}$ sub-steps (a collapsing
+/// step) stops with [`StepError::InvalidTimeStep`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub struct IndividualSteps {
@@ -270,7 +274,10 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             self.hier.end[i] = ticks(l);
         }
         let mut t_prev = t0;
-        loop {
+        // A collapsing step would take ever finer levels and sub-steps
+        // without end: beyond this many in one base step it is an error.
+        let most = 1u64 << (cfg.spread + 10).min(MAX_LEVEL);
+        for _ in 0..most {
             let k = self.hier.end[..sys.len()].iter().copied().min().unwrap_or(TICKS);
             let t = tick_time(t0, base, k);
             self.drift_and_predict(sys, t_prev, t)?;
@@ -281,6 +288,8 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             }
             t_prev = t;
         }
+        let finest = self.hier.level[..sys.len()].iter().copied().max().unwrap_or(0);
+        Err(StepError::InvalidTimeStep { dt: base / 2f64.powi(i32::from(finest)), time: t_prev })
     }
 
     /// Sets the state at the last active time to the system's, with no
@@ -480,6 +489,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         let schedule = Schedule::new(t, &h.active, &h.last, &h.planned, &h.next);
         self.scheme.scheduled_rates(sys, &self.nbrs, self.exec, &schedule, &mut h.out)?;
         self.stats.pair_evaluations += count_scheduled(&self.nbrs, &h.active);
+        self.stats.evaluations += 1;
         self.individual_kicks(sys, t)?;
         // From now on the planned end of each step is its end.
         let h = &mut self.hier;

@@ -435,6 +435,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         RunStats {
             steps: self.stats.steps - start.steps,
             pair_evaluations: self.stats.pair_evaluations - start.pair_evaluations,
+            evaluations: self.stats.evaluations - start.evaluations,
             particle_updates: self.stats.particle_updates - start.particle_updates,
         }
     }

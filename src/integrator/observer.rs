@@ -31,6 +31,11 @@ pub struct RunStats {
     pub pair_evaluations: u64,
     /// Particle updates (see [`StepInfo::updates`]).
     pub particle_updates: u64,
+    /// Evaluations of the right-hand side (neighbour search, densities,
+    /// pair terms): one per leapfrog step and two per SSP-RK2 step with
+    /// global steps, one per sub-step (a time at which some particle ends a
+    /// step) with individual steps.
+    pub evaluations: u64,
 }
 
 /// Something that watches a run after every step. It may fail (an output

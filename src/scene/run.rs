@@ -282,6 +282,8 @@ pub struct RunOutcome<const D: usize = 1, T: Real = f64> {
     pub pair_solves: u64,
     /// Particle updates (see [`StepInfo::updates`]).
     pub updates: u64,
+    /// Evaluations of the right-hand side (see [`RunStats::evaluations`](crate::RunStats::evaluations)).
+    pub evaluations: u64,
     /// Wall-clock seconds of the time stepping alone.
     pub wall_s: f64,
     /// The scheme's name.
@@ -348,6 +350,7 @@ pub fn simulate_with_observer<const D: usize, T: Real, S: Scheme<D, T>, B: Bound
         steps: stats.steps,
         pair_solves: stats.pair_evaluations,
         updates: stats.particle_updates,
+        evaluations: stats.evaluations,
         wall_s,
         scheme: name,
     })

@@ -57,8 +57,10 @@ where
     run_checked_with(scheme, boundary, sys, dt, steps, crate::integrator::Stepping::Global)
 }
 
-/// [`run_checked`] with global or individual time steps (`steps` counts
-/// base steps with individual ones).
+/// [`run_checked`] with global or individual time steps. With individual
+/// steps the run goes on until the particles have been updated as often
+/// as `steps` global steps would update them (`steps` times the fluid
+/// particles, in whole base steps): the same work, a longer time.
 pub fn run_checked_with<const D: usize, S, B>(
     scheme: S,
     boundary: B,
@@ -78,10 +80,12 @@ where
         if let Some(bad) = invalid_field(&sys) {
             return Ok(Err(format!("after Integrator::new: {bad}")));
         }
-        for k in 0..steps {
+        // Global steps update every particle once: this is `steps` steps.
+        let work = steps as u64 * sys.len() as u64;
+        while integ.stats().particle_updates < work {
             integ.step(&mut sys)?;
             if let Some(bad) = invalid_field(&sys) {
-                return Ok(Err(format!("after step {} (t = {:e}): {bad}", k + 1, integ.time())));
+                return Ok(Err(format!("after step {} (t = {:e}): {bad}", integ.stats().steps, integ.time())));
             }
         }
         Ok(Ok(sys))
