@@ -240,7 +240,7 @@ impl<const D: usize, T: Real> Hierarchy<D, T> {
 impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integrator<D, S, B, T> {
     /// One base step of individual time steps, at most `max_dt` long: the
     /// sub-steps until every particle has reached its end. Returns the base
-    /// step and the pairs of its first evaluation.
+    /// step taken.
     pub(super) fn individual_step(
         &mut self,
         sys: &mut ParticleSystem<D, T>,
@@ -647,4 +647,46 @@ enum At {
 /// Pairs with an active particle (what the scheduled pair loop evaluated).
 fn count_scheduled<T: Real>(nbrs: &crate::particles::Neighbours<T>, active: &[bool]) -> u64 {
     nbrs.pairs().filter(|pr| active[pr.i] || active[pr.j]).count() as u64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{MAX_LEVEL, TICKS, aligned_level, level_for, tick_time, ticks};
+
+    #[test]
+    fn a_level_is_the_coarsest_whose_step_fits() {
+        assert_eq!(level_for(1.0, 1.0), Some(0));
+        assert_eq!(level_for(1.0, 2.0), Some(0));
+        assert_eq!(level_for(1.0, 0.5), Some(1));
+        assert_eq!(level_for(1.0, 0.49), Some(2));
+        assert_eq!(level_for(1.0, 0.26), Some(2));
+        assert_eq!(level_for(0.3, 0.3 / 1024.0), Some(10));
+        assert_eq!(level_for(1.0, 0.0), None);
+        assert_eq!(level_for(1.0, f64::NAN), None);
+        assert_eq!(level_for(1.0, 2f64.powi(-(MAX_LEVEL as i32) - 1)), None);
+        for l in 0..MAX_LEVEL as u8 {
+            // The step of the level fits, the next coarser one does not.
+            let dt = 0.7 * 2f64.powi(-i32::from(l));
+            let got = level_for(1.0, dt).unwrap();
+            assert!(2f64.powi(-i32::from(got)) <= dt && (got == 0 || 2f64.powi(1 - i32::from(got)) > dt));
+        }
+    }
+
+    #[test]
+    fn a_tick_lies_on_the_grids_of_its_aligned_level_and_finer() {
+        assert_eq!(aligned_level(0), 0);
+        assert_eq!(aligned_level(TICKS), 0);
+        assert_eq!(aligned_level(TICKS / 2), 1);
+        assert_eq!(aligned_level(3 * TICKS / 4), 2);
+        assert_eq!(aligned_level(1), MAX_LEVEL as u8);
+        for k in [1, 6, 1 << 20, 3 << 30, TICKS - 4] {
+            let l = aligned_level(k);
+            assert_eq!(k % ticks(l), 0, "tick {k} on level {l}");
+            assert_ne!(k % (2 * ticks(l)), 0, "tick {k} also on level {}", l - 1);
+        }
+        // Both ends of a base step are exact.
+        assert_eq!(tick_time(0.1, 0.3, 0), 0.1);
+        assert_eq!(tick_time(0.1, 0.3, TICKS), 0.1 + 0.3);
+        assert_eq!(tick_time(0.0, 0.3, TICKS / 4), 0.075);
+    }
 }
