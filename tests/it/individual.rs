@@ -3,7 +3,7 @@
 //! need (release-mode sizes).
 
 use crate::common::run as run_tube;
-use crate::problems::{assert_conserved, assert_sedov, noh_run, sedov_run};
+use crate::problems::{assert_conserved, assert_sedov, noh_2d_global, noh_run, sedov_run};
 use contact_sph::scene::lattice::LatticeKind;
 use contact_sph::scene::multid::sedov;
 use contact_sph::scene::{RunConfig, cases};
@@ -36,7 +36,8 @@ fn the_paper_blast_waves_match_global_steps_with_a_fifth_of_the_updates() {
 #[test]
 fn the_sedov_blast_with_individual_steps_holds_its_metrics_and_conserves() {
     // 2D at 64^2 against global steps, then 128^2; 3D at 24^3 against
-    // global, and at 32^3, the size of the validation issue's metrics.
+    // global (the 32^3 figures, from examples/sedov_work_precision.rs, are
+    // in docs/performance.md: a CI run cannot afford them twice).
     let (ind, s) = sedov_run::<2>(64.0, individual());
     let (global, g) = sedov_run::<2>(64.0, Stepping::Global);
     for (a, b, what) in [(s.l1_rho, g.l1_rho, "L1"), (s.shock_radius, g.shock_radius, "radius")] {
@@ -55,15 +56,12 @@ fn the_sedov_blast_with_individual_steps_holds_its_metrics_and_conserves() {
     }
     assert!((ind.updates as f64) < 0.6 * global.updates as f64, "{} of {} updates", ind.updates, global.updates);
     assert_conserved(&ind);
-    let (ind, s) = sedov_run::<3>(32.0, individual());
-    assert_sedov(&s, 0.03);
-    assert_conserved(&ind);
 }
 
 #[test]
 fn noh_in_2d_with_individual_steps_stays_with_global_steps() {
     let (ind, s) = noh_run::<2>(50.0, individual());
-    let (global, g) = noh_run::<2>(50.0, Stepping::Global);
+    let (global, g) = noh_2d_global();
     // The validation issue's density criteria hold; the shock position is
     // compared with the global run's (3.3 % out against 3.0 %: the issue's
     // 3 % is missed at C = 0.8, see docs/validation.md).

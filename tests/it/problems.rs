@@ -110,11 +110,17 @@ fn assert_noh_2d(s: &NohScore) {
     assert!(dr.abs() < 0.03, "shock radius {:.4} ({dr:+.3})", s.shock_radius);
 }
 
+/// Noh 2D at PySPH's set-up (100 by 100 on $[-1, 1]^2$) with global steps,
+/// run once for the tests that need it.
+pub(crate) fn noh_2d_global() -> &'static (RunOutcome<2>, NohScore) {
+    static RUN: std::sync::OnceLock<(RunOutcome<2>, NohScore)> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| noh_run::<2>(50.0, Stepping::Global))
+}
+
 #[test]
 fn noh_in_2d_reaches_the_post_shock_density() {
-    // PySPH's set-up: 100 by 100 on [-1, 1]^2.
-    let (_, s) = noh_run::<2>(50.0, Stepping::Global);
-    assert_noh_2d(&s);
+    let (_, s) = noh_2d_global();
+    assert_noh_2d(s);
 }
 
 #[test]
