@@ -183,6 +183,17 @@ pub(super) struct Hierarchy<const D: usize, T: Real> {
     floor_loop: PairLoop<Floor>,
     /// Particle updates (active particles summed over evaluations).
     pub(super) updates: u64,
+    buffers: EvaluationBuffers,
+}
+
+/// Per-particle scratch of one evaluation: each particle's own bound, the
+/// new levels, the new step ends, and who was active before the wake-up.
+#[derive(Clone, Debug, Default)]
+struct EvaluationBuffers {
+    want: Vec<f64>,
+    levels: Vec<u8>,
+    new_next: Vec<f64>,
+    was_active: Vec<bool>,
 }
 
 impl<const D: usize, T: Real> Default for Hierarchy<D, T> {
@@ -210,6 +221,7 @@ impl<const D: usize, T: Real> Default for Hierarchy<D, T> {
             floor: Vec::new(),
             floor_loop: PairLoop::default(),
             updates: 0,
+            buffers: EvaluationBuffers::default(),
         }
     }
 }
@@ -378,15 +390,20 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         let a = cfg.neighbour_levels as u8;
         // Each particle's own bound of the CFL condition (its energy bound
         // from its rates at its last active time).
-        let want: Vec<f64> = (0..n)
-            .map(|i| {
-                let r = Rates { signal: self.hier.reach[i].signal, ..self.hier.rate0[i] };
-                let (num, den) = step_candidate((T::zero(), T::zero()), sys.h[i], sys.e[i], &r);
-                if den > T::zero() { to_f64(courant * num / den) } else { f64::INFINITY }
-            })
-            .collect();
-        let mut levels = self.hier.level.clone();
-        let mut new_next = vec![0.0; n];
+        // The evaluation's buffers, kept between evaluations (no allocation
+        // per sub-step); an error drops them and the next call makes new ones.
+        let mut b = std::mem::take(&mut self.hier.buffers);
+        b.want.clear();
+        b.want.extend((0..n).map(|i| {
+            let r = Rates { signal: self.hier.reach[i].signal, ..self.hier.rate0[i] };
+            let (num, den) = step_candidate((T::zero(), T::zero()), sys.h[i], sys.e[i], &r);
+            if den > T::zero() { to_f64(courant * num / den) } else { f64::INFINITY }
+        }));
+        b.levels.clear();
+        b.levels.extend_from_slice(&self.hier.level);
+        b.new_next.clear();
+        b.new_next.resize(n, 0.0);
+        let EvaluationBuffers { want, levels, new_next, was_active } = &mut b;
         match at {
             At::End { first } => {
                 // Plan the next base step from every particle's bound.
@@ -404,12 +421,12 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 if let Some(first) = first {
                     base = base.min(first);
                 }
-                for (l, &w) in levels.iter_mut().zip(&want) {
+                for (l, &w) in levels.iter_mut().zip(want.iter()) {
                     *l = level_for(base, w).ok_or(StepError::InvalidTimeStep { dt: w, time: t })?;
                 }
                 // The limiter across the whole system: sweeps until no level changes.
                 for _ in 0..=MAX_LEVEL {
-                    self.floor_pass(sys, &levels, None, a);
+                    self.floor_pass(sys, levels, None, a);
                     let mut changed = false;
                     for (l, f) in levels.iter_mut().zip(&self.hier.floor) {
                         if f.0 > *l {
@@ -439,8 +456,10 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                 }
                 // Wake-up: an inactive particle whose active neighbour now
                 // steps more than 2^a times shorter ends its step now.
-                let active = self.hier.active.clone();
-                self.floor_pass(sys, &levels, Some(&active), a);
+                was_active.clear();
+                was_active.extend_from_slice(&self.hier.active);
+                let active = &was_active[..];
+                self.floor_pass(sys, levels, Some(active), a);
                 for i in 0..n {
                     let floor = self.hier.floor[i].0;
                     if !active[i] && floor > self.hier.level[i] {
@@ -462,13 +481,13 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         // ends; ghosts carry their sources' entries.
         let n_all = sys.x.len();
         let h = &mut self.hier;
-        h.level.copy_from_slice(&levels);
+        h.level.copy_from_slice(levels);
         h.last.resize(n_all, f64::NEG_INFINITY);
         h.planned.resize(n_all, f64::INFINITY);
         h.next.resize(n_all, f64::INFINITY);
         h.active.resize(n_all, false);
         let (planned, next) = (&mut h.planned[..n], &mut h.next[..n]);
-        for (((p, nx), &active), &new) in planned.iter_mut().zip(next).zip(&h.active[..n]).zip(&new_next) {
+        for (((p, nx), &active), &new) in planned.iter_mut().zip(next).zip(&h.active[..n]).zip(new_next.iter()) {
             if active {
                 *p = *nx;
                 *nx = new;
@@ -497,6 +516,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         if matches!(at, At::End { .. }) {
             self.hier.opened = true;
         }
+        self.hier.buffers = b;
         Ok(())
     }
 
