@@ -19,7 +19,8 @@
 //! not generic. An error that crosses from one domain to another is wrapped
 //! as its own variant, never turned into a string.
 //!
-//! This module is a leaf: it imports nothing from the rest of the crate, so
+//! This module is a leaf but for [`Error`]'s wrapping of the decomposition's
+//! [`DecompError`](crate::decomp::DecompError): it imports nothing else from the rest of the crate, so
 //! the layers above it (gas, Riemann solvers, particles, boundaries, schemes,
 //! the integrator) read bottom-up.
 
@@ -42,6 +43,8 @@ pub enum Quantity {
     SmoothingLength,
     /// Ratio of specific heats.
     Gamma,
+    /// A particle's stable id.
+    Id,
 }
 
 impl std::fmt::Display for Quantity {
@@ -55,6 +58,7 @@ impl std::fmt::Display for Quantity {
             Quantity::InternalEnergy => "specific internal energy",
             Quantity::SmoothingLength => "smoothing length",
             Quantity::Gamma => "gamma",
+            Quantity::Id => "id",
         })
     }
 }
@@ -349,6 +353,21 @@ pub enum BoundaryError {
         /// Rows needed.
         needed: usize,
     },
+    /// Another rank of a distributed run failed; its own error is reported there.
+    #[error("rank {rank} failed")]
+    RankFailed {
+        /// The (lowest) failed rank.
+        rank: usize,
+    },
+    /// The halo exchange of a distributed run failed.
+    #[error("halo exchange: {0}")]
+    Communication(CommError),
+    /// A boundary that distributed runs do not provide yet.
+    #[error("{what} is not available in distributed runs")]
+    NotDistributed {
+        /// The boundary.
+        what: &'static str,
+    },
 }
 
 /// A time step that could not be completed.
@@ -444,6 +463,77 @@ pub enum StepError {
         /// The time the integrator is at.
         time: f64,
     },
+    /// Communication between the ranks of a distributed run failed.
+    #[error("at t = {time}: {source}")]
+    Communication {
+        /// What failed.
+        source: CommError,
+        /// The time of the failed step.
+        time: f64,
+    },
+    /// Another rank of a distributed run failed this step; its own error is
+    /// reported there. Every rank stops with an error, none waits.
+    #[error("at t = {time}: rank {rank} failed")]
+    RankFailed {
+        /// The (lowest) failed rank.
+        rank: usize,
+        /// The time of the failed step.
+        time: f64,
+    },
+    /// A particle of a distributed run moved further than the domain next to
+    /// its own in one step, or a halo would reach beyond the neighbouring
+    /// domain.
+    #[error("at t = {time}: particle {id} {what}")]
+    Decomposition {
+        /// The particle's stable id.
+        id: u64,
+        /// What happened.
+        what: &'static str,
+        /// The time of the step.
+        time: f64,
+    },
+}
+
+/// A failure of the communication between ranks ([`crate::comm`]).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CommError {
+    /// A collective operation was called with one buffer per rank, but not
+    /// as many buffers as ranks.
+    #[error("{found} buffers for {ranks} ranks")]
+    BufferCount {
+        /// Buffers given.
+        found: usize,
+        /// Ranks of the communicator.
+        ranks: usize,
+    },
+    /// A message could not be decoded (its length does not fit its records).
+    #[error("message from rank {rank} of {bytes} bytes does not hold whole records of {record} bytes")]
+    Malformed {
+        /// The sending rank.
+        rank: usize,
+        /// The message length.
+        bytes: usize,
+        /// The record length expected.
+        record: usize,
+    },
+    /// Another rank of the group is gone (a thread of a [`ThreadGroup`](crate::comm::ThreadGroup) ended or panicked).
+    #[error("rank {rank} is gone")]
+    Disconnected {
+        /// The missing rank.
+        rank: usize,
+    },
+    /// The process runs under a launcher with another world size than asked for.
+    #[error("expected {expected} ranks, the world has {found}")]
+    WorldSize {
+        /// Ranks asked for.
+        expected: usize,
+        /// Ranks of the world.
+        found: usize,
+    },
+    /// The communication backend reported an error.
+    #[error("communication backend: {0}")]
+    Backend(String),
 }
 
 /// Any error of the crate.
@@ -465,4 +555,10 @@ pub enum Error {
     /// Output could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Communication between ranks failed.
+    #[error(transparent)]
+    Comm(#[from] CommError),
+    /// The particles could not be shared among the ranks.
+    #[error(transparent)]
+    Decomposition(#[from] crate::decomp::DecompError),
 }

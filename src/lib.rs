@@ -106,6 +106,10 @@
 //! - `proptest`: public strategies for Riemann problems and invariant checks
 //!   for any [`RiemannSolver`] (`contact_sph::testing`).
 //! - `vtk`: VTK output (`.vtu` files and a `.pvd` series) in [`output`].
+//! - `mpi`: distributed runs over MPI ([`comm`]'s `MpiCommunicator`, through
+//!   the `mpi` crate; needs an MPI library and libclang). Without it,
+//!   [`distributed`] runs on [`comm::SingleProcess`] or on threads
+//!   ([`comm::ThreadGroup`]), with the same results.
 //!
 //! The longer story, with the validation figures and the performance
 //! measurements, is in the repository's `docs/`.
@@ -116,7 +120,10 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod boundary;
+pub mod comm;
+pub mod decomp;
 pub mod dim;
+pub mod distributed;
 pub mod error;
 pub mod gas;
 pub mod integrator;
@@ -145,10 +152,10 @@ pub use nalgebra;
 pub use proptest;
 
 pub use boundary::{BoundaryHandler, NoBoundary};
-pub use error::{BoundaryError, ConfigError, Error, Quantity, StepError};
+pub use error::{BoundaryError, CommError, ConfigError, Error, Quantity, StepError};
 pub use gas::{IdealGas, Primitive};
 pub use integrator::{
-    EnergyVariable, IndividualSteps, Integrator, Method, Observer, RunStats, StepInfo, Stepping, TimeStep,
+    EnergyVariable, IndividualSteps, Integrator, Method, Observer, RunStats, StepInfo, Stepping, SumOrder, TimeStep,
 };
 pub use kernel::{CubicSpline, Kernel, Quintic, RadialShape};
 pub use limiter::{AntiDiffusiveWeno, LimitedGradient, Limiter, Minmod, NoLimiter, Weno5Minmod};
@@ -157,6 +164,6 @@ pub use particles::{ParticleSystem, SmoothingLength};
 pub use real::Real;
 pub use riemann::{Contact, ExactRiemannSolver, RiemannError, RiemannSampler, RiemannSolver, StarState};
 pub use scheme::{
-    ArtificialViscosity, ContactSph, DensityMode, Reconstruction, Scheme, SphForm, StandardSph, VacuumTreatment,
-    Weights,
+    ArtificialViscosity, ContactSph, DensityMode, Reconstruction, Scheme, SlopeShare, SphForm, StandardSph,
+    VacuumTreatment, Weights,
 };

@@ -475,7 +475,7 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
 }
 
 /// `x` wrapped into $\[lo, hi)$ (left alone if not finite).
-fn wrap<T: Real>(mut x: T, lo: T, hi: T) -> T {
+pub(crate) fn wrap<T: Real>(mut x: T, lo: T, hi: T) -> T {
     let period = hi - lo;
     while x < lo {
         x += period;

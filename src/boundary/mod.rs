@@ -45,12 +45,14 @@ mod wall;
 
 pub use crate::error::{BoundaryError, Face};
 pub use domain::BoxBoundary;
+pub(crate) use domain::wrap;
 pub use dummy::DummyParticles;
 pub use periodic::Periodic;
 pub use wall::{ReflectingWall, Wall};
 
 use crate::particles::ParticleSystem;
 use crate::real::Real;
+use nalgebra::SVector;
 
 /// Supplies and updates the ghost particles near a domain's edges.
 pub trait BoundaryHandler<const D: usize, T: Real = f64> {
@@ -74,6 +76,26 @@ pub trait BoundaryHandler<const D: usize, T: Real = f64> {
 
     /// After a full time step (periodic axes wrap positions here).
     fn end_step(&mut self, _sys: &mut ParticleSystem<D, T>) {}
+
+    /// Completes the ghosts' slopes after the scheme's reconstruction:
+    /// `slopes` holds `fields` gradients per particle, fluid then ghosts,
+    /// with the fluid's and the images' filled. A distributed run's halo
+    /// fills those of its copies of other ranks' particles here; a local
+    /// boundary has nothing to do.
+    fn share_slopes(
+        &mut self,
+        _sys: &ParticleSystem<D, T>,
+        _fields: usize,
+        _slopes: &mut [SVector<T, D>],
+    ) -> Result<(), BoundaryError> {
+        Ok(())
+    }
+
+    /// The time step all parts of the run take, given this part's `dt`: `dt`
+    /// itself, or in a distributed run the smallest over the ranks.
+    fn agree_time_step(&mut self, dt: f64) -> Result<f64, BoundaryError> {
+        Ok(dt)
+    }
 }
 
 /// A boundary chosen at run time (a command-line flag): an enum that is

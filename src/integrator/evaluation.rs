@@ -2,13 +2,14 @@
 //! docs): boundary positions, neighbours, densities and pressures, boundary
 //! states, the scheme's rates.
 
-use super::Integrator;
+use super::{Integrator, SumOrder};
 use crate::boundary::BoundaryHandler;
 use crate::error::{ConfigError, StepError};
 use crate::parallel::{CHUNK, for_each_chunk_triple_mut};
 use crate::particles::{ParticleSystem, SmoothingLength, adaptive_h};
 use crate::real::Real;
 use crate::scheme::{DensityMode, Rates, Scheme, summation_density};
+use nalgebra::SVector;
 
 impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integrator<D, S, B, T> {
     /// With summation density, the densities at $t = 0$ are the sums, not the
@@ -47,6 +48,9 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             j: c.j,
             time,
         })?;
+        if self.sum_order == SumOrder::ById {
+            self.nbrs.order_by_keys(sys.len(), |keys| sys.order_keys(keys));
+        }
         if self.scheme.density() == DensityMode::Summation {
             self.rho_sum.resize(sys.len(), T::zero());
             summation_density(
@@ -95,7 +99,15 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     /// Pass 5: the scheme's rates, counted.
     pub(super) fn evaluate(&mut self, sys: &ParticleSystem<D, T>, time: f64) -> Result<(), StepError> {
         self.rates.resize(sys.len(), Rates::default());
-        self.scheme.rates(sys, &self.nbrs, self.exec, time, &mut self.rates)?;
+        if B::ACTIVE {
+            let boundary = &mut self.boundary;
+            let mut share = |sys: &ParticleSystem<D, T>, fields: usize, slopes: &mut [SVector<T, D>]| {
+                boundary.share_slopes(sys, fields, slopes).map_err(|source| StepError::Boundary { source, time })
+            };
+            self.scheme.rates_sharing(sys, &self.nbrs, self.exec, time, &mut self.rates, &mut share)?;
+        } else {
+            self.scheme.rates(sys, &self.nbrs, self.exec, time, &mut self.rates)?;
+        }
         self.stats.pair_evaluations += self.nbrs.pair_count() as u64;
         self.stats.evaluations += 1;
         Ok(())

@@ -500,7 +500,10 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                     let s = source as usize;
                     (h.active[s], h.last[s], h.planned[s], h.next[s])
                 }
-                GhostOrigin::Fixed => (false, f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY),
+                // Individual steps are refused in distributed runs: no remote ghosts here.
+                GhostOrigin::Fixed | GhostOrigin::Remote { .. } => {
+                    (false, f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY)
+                }
             };
             (h.active[slot], h.last[slot], h.planned[slot], h.next[slot]) = (active, last, planned, next);
         }
@@ -536,7 +539,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             } else {
                 match sys.ghost_origins()[i - n] {
                     GhostOrigin::Image { source, .. } => level[source as usize],
-                    GhostOrigin::Fixed => 0,
+                    GhostOrigin::Fixed | GhostOrigin::Remote { .. } => 0,
                 }
             }
         };
@@ -570,7 +573,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             } else {
                 match origins[j - n] {
                     GhostOrigin::Image { source, .. } => Some(source as usize),
-                    GhostOrigin::Fixed => None,
+                    GhostOrigin::Fixed | GhostOrigin::Remote { .. } => None,
                 }
             }
         };

@@ -102,6 +102,26 @@ impl Method {
     }
 }
 
+/// The order in which each particle adds its pair terms (densities,
+/// slopes, rates).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum SumOrder {
+    /// In the order the pair loops meet the pairs (by chunks of storage):
+    /// the fastest. The bits then depend on the storage order and on which
+    /// particles are stored, not only on each particle's neighbourhood
+    /// (still the same for any number of threads).
+    #[default]
+    Storage,
+    /// Every pair evaluated with the particle of smaller id first, and every
+    /// particle's terms added in increasing id of the partner (an image
+    /// after its source, by where it lies): each particle's bits then depend
+    /// only on its neighbourhood, whatever the storage order or the other
+    /// particles held. Distributed runs use it, so that any number of ranks
+    /// gives the bits of one. It keeps every pair's terms until all are
+    /// evaluated: more memory traffic (`docs/performance.md`).
+    ById,
+}
+
 /// Advances a particle system in time with a scheme and a boundary.
 #[derive(Debug)]
 pub struct Integrator<const D: usize, S, B = NoBoundary, T: Real = f64> {
@@ -112,6 +132,7 @@ pub struct Integrator<const D: usize, S, B = NoBoundary, T: Real = f64> {
     energy: EnergyVariable,
     method: Method,
     stepping: Stepping,
+    sum_order: SumOrder,
     hier: Hierarchy<D, T>,
     step_limit: u64,
     time: f64,
@@ -137,8 +158,16 @@ pub struct Integrator<const D: usize, S, B = NoBoundary, T: Real = f64> {
     rho_sum: Vec<T>,
     /// 2D/3D: the fluid is put back in space order every this many steps (0: never).
     reorder_every: u64,
+    /// Until the first step: the densities, smoothing lengths and pressures
+    /// given, so that another sum order can redo the initial summation
+    /// from them (with summation density).
+    given: Option<(Vec<T>, Vec<T>, Vec<T>)>,
     reorder: Reorder,
 }
+
+/// A particle arriving from another rank: its id, state and kept rates
+/// (with the energy variable's).
+pub(crate) type Arrival<const D: usize, T> = (u64, crate::particles::GhostParticle<D, T>, (Rates<D, T>, T));
 
 /// Steps between reorderings of the fluid in space order (2D and 3D).
 pub const DEFAULT_REORDER_INTERVAL: u64 = 20;
@@ -186,6 +215,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             energy: EnergyVariable::default(),
             method: Method::default(),
             stepping: Stepping::default(),
+            sum_order: SumOrder::default(),
             hier: Hierarchy::default(),
             step_limit: u64::MAX,
             time: 0.0,
@@ -207,8 +237,11 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             rho_sum: Vec::new(),
             reorder_every: DEFAULT_REORDER_INTERVAL,
             reorder,
+            given: None,
         };
         if integrator.scheme.density() == DensityMode::Summation {
+            let n = sys.len();
+            integrator.given = Some((sys.rho[..n].to_vec(), sys.h[..n].to_vec(), sys.p[..n].to_vec()));
             integrator.initial_summation(sys)?;
         }
         Ok(integrator)
@@ -264,6 +297,9 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             if !self.scheme.supports_individual_steps() {
                 return refuse("the scheme does not evaluate scheduled pairs");
             }
+            if self.sum_order != SumOrder::Storage {
+                return refuse("they sum in storage order");
+            }
         }
         self.stepping = stepping;
         self.hier.reset();
@@ -273,6 +309,45 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     /// Global or individual time steps.
     pub fn stepping(&self) -> Stepping {
         self.stepping
+    }
+
+    /// Chooses the order of every particle's sums (see [`SumOrder`]).
+    /// [`SumOrder::ById`] needs global time steps
+    /// ([`ConfigError::Incompatible`] otherwise). Call it before the first
+    /// step: with summation density the initial densities of `sys` are
+    /// summed again in the new order (the pressures given at construction
+    /// kept, as [`Integrator::new`] does).
+    pub fn with_sum_order(mut self, order: SumOrder, sys: &mut ParticleSystem<D, T>) -> Result<Self, ConfigError> {
+        if order != SumOrder::Storage && matches!(self.stepping, Stepping::Individual(_)) {
+            return Err(ConfigError::Incompatible {
+                what: "sums in id order",
+                reason: "individual time steps sum in storage order",
+            });
+        }
+        self.sum_order = order;
+        if order == SumOrder::Storage {
+            self.nbrs.order_by_storage();
+        }
+        self.fresh = false;
+        self.rates_fresh = false;
+        if self.scheme.density() == DensityMode::Summation
+            && let Some((rho, h, p)) = &self.given
+            && rho.len() == sys.len()
+        {
+            // From the state as given: the summed densities of the first
+            // order would otherwise leak into the smoothing lengths.
+            let n = sys.len();
+            sys.rho[..n].copy_from_slice(rho);
+            sys.h[..n].copy_from_slice(h);
+            sys.p[..n].copy_from_slice(p);
+            self.initial_summation(sys)?;
+        }
+        Ok(self)
+    }
+
+    /// The order of every particle's sums.
+    pub fn sum_order(&self) -> SumOrder {
+        self.sum_order
     }
 
     /// Forgets what the integrator keeps between steps (the neighbour
@@ -318,6 +393,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     /// One step of the configured method, at most `max_dt` long.
     pub fn step_at_most(&mut self, sys: &mut ParticleSystem<D, T>, max_dt: f64) -> Result<StepInfo, StepError> {
         let t = self.time;
+        self.given = None;
         if D > 1
             && self.reorder_every > 0
             && self.stats.steps > 0
@@ -350,6 +426,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         self.rates_fresh = false;
         let pairs = self.nbrs.pair_count();
         let dt = self.step_size(sys, max_dt)?;
+        let dt = if B::ACTIVE { self.agreed(dt)? } else { dt };
         match self.method {
             Method::Leapfrog => self.leapfrog(sys, t, dt)?,
             Method::SspRk2 => self.ssp_rk2(sys, t, dt)?,
@@ -360,6 +437,61 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         self.stats.particle_updates += updates;
         Ok(StepInfo { step: self.stats.steps, time: self.time, dt: to_f64(dt), pairs, updates })
     }
+    /// What fluid particle `i` carries when it moves to another rank
+    /// besides its state: leapfrog's kept rates (default ones before the
+    /// first step, when there are none yet).
+    pub(crate) fn carried(&self, i: usize) -> (Rates<D, T>, T) {
+        (self.rates.get(i).copied().unwrap_or_default(), self.energy_rate.get(i).copied().unwrap_or(T::zero()))
+    }
+
+    /// Moves particles between this rank and others: keeps the fluid whose
+    /// `keep` is true and appends `arrivals` (state, id, carried rates), with
+    /// the kept rates moved along; the ghosts and neighbours are rebuilt by
+    /// the next evaluation, as after a drift.
+    pub(crate) fn move_particles(
+        &mut self,
+        sys: &mut ParticleSystem<D, T>,
+        keep: &[bool],
+        arrivals: Vec<Arrival<D, T>>,
+    ) {
+        let n = sys.len();
+        let (with_rates, with_energy) = (self.rates.len() == n, self.energy_rate.len() == n);
+        if with_rates {
+            crate::particles::retain_vec(&mut self.rates, keep);
+        }
+        if with_energy {
+            crate::particles::retain_vec(&mut self.energy_rate, keep);
+        }
+        sys.retain_fluid(keep);
+        for (id, state, (rates, energy_rate)) in arrivals {
+            sys.push_fluid(state, id);
+            if with_rates {
+                self.rates.push(rates);
+            }
+            if with_energy {
+                self.energy_rate.push(energy_rate);
+            }
+        }
+        if !with_rates {
+            self.rates_fresh = false;
+        }
+        self.cfl_kept = false;
+    }
+
+    /// The boundary (a distributed run's halo).
+    pub(crate) fn boundary_mut(&mut self) -> &mut B {
+        &mut self.boundary
+    }
+
+    /// The step every part of the run takes ([`BoundaryHandler::agree_time_step`]).
+    fn agreed(&mut self, dt: T) -> Result<T, StepError> {
+        let time = self.time;
+        let agreed =
+            self.boundary.agree_time_step(to_f64(dt)).map_err(|source| StepError::Boundary { source, time })?;
+        // The same value back when nothing was agreed: no round trip through f64.
+        Ok(if agreed == to_f64(dt) { dt } else { crate::real::lit(agreed) })
+    }
+
     /// Puts the fluid back in space order, with the rates kept for
     /// leapfrog's next kick; the next evaluation rebuilds ghosts,
     /// neighbours and densities.

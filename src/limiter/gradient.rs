@@ -141,34 +141,43 @@ impl<const D: usize, T: Real> FitSums<D, T> {
 }
 
 /// The nearest neighbour on each side of each axis, within the cone of
-/// half-angle 45 degrees about it: `(r^2, index)`, compared in that order.
+/// half-angle 45 degrees about it: `(r^2, tie, index)`, compared by `r^2`,
+/// then by `tie` (the index, or with sums in key order the key, so that the
+/// choice on a lattice does not depend on the storage order).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Nearest<const D: usize, T: Real> {
     r2: [[T; 2]; D],
+    tie: [[u64; 2]; D],
     index: [[u32; 2]; D],
 }
 
 impl<const D: usize, T: Real> Nearest<D, T> {
     fn none() -> Self {
-        Self { r2: [[T::max_value().unwrap_or(lit(f64::MAX)); 2]; D], index: [[u32::MAX; 2]; D] }
+        Self {
+            r2: [[T::max_value().unwrap_or(lit(f64::MAX)); 2]; D],
+            tie: [[u64::MAX; 2]; D],
+            index: [[u32::MAX; 2]; D],
+        }
     }
 
-    /// Offers neighbour `j` at `delta` (from the particle to `j`, `r2 = |delta|^2`).
+    /// Offers neighbour `j` (tie-break `tie`) at `delta` (from the particle
+    /// to `j`, `r2 = |delta|^2`).
     #[inline(always)]
-    fn offer(&mut self, delta: &SVector<T, D>, r2: T, j: u32) {
+    fn offer(&mut self, delta: &SVector<T, D>, r2: T, j: u32, tie: u64) {
         let two = lit::<T>(2.0);
         for k in 0..D {
             if two * delta[k] * delta[k] >= r2 {
                 let side = usize::from(delta[k] < T::zero());
-                self.keep(k, side, r2, j);
+                self.keep(k, side, r2, tie, j);
             }
         }
     }
 
     #[inline(always)]
-    fn keep(&mut self, k: usize, side: usize, r2: T, j: u32) {
-        if r2 < self.r2[k][side] || (r2 == self.r2[k][side] && j < self.index[k][side]) {
+    fn keep(&mut self, k: usize, side: usize, r2: T, tie: u64, j: u32) {
+        if r2 < self.r2[k][side] || (r2 == self.r2[k][side] && tie < self.tie[k][side]) {
             self.r2[k][side] = r2;
+            self.tie[k][side] = tie;
             self.index[k][side] = j;
         }
     }
@@ -179,7 +188,7 @@ impl<const D: usize, T: Real> AddAssign for Nearest<D, T> {
     fn add_assign(&mut self, o: Self) {
         for k in 0..D {
             for side in 0..2 {
-                self.keep(k, side, o.r2[k][side], o.index[k][side]);
+                self.keep(k, side, o.r2[k][side], o.tie[k][side], o.index[k][side]);
             }
         }
     }
@@ -392,11 +401,15 @@ impl<const D: usize, T: Real> Buffers<D, T> {
                 let share_i = radii[i] / (radii[i] + radii[j]);
                 let (to_a_i, to_a_j) = (delta * share_i, delta * (share_i - T::one()));
                 let (mut pi, mut pj) = ([T::one(); GROUP], [T::one(); GROUP]);
+                // Either side may be a ghost (with sums in key order the
+                // pair comes in either orientation): only fluid sides are bounded.
                 for k in 0..group.len {
-                    let fi = group.at(values, i, k);
-                    let g = grads[group.slot(i, k)];
-                    let rounding = rounding_of(&g, &to_a_i);
-                    pi[k] = barth_jespersen(g.dot(&to_a_i), fit[i].lo[k] - fi, fit[i].hi[k] - fi, rounding);
+                    if i < n {
+                        let fi = group.at(values, i, k);
+                        let g = grads[group.slot(i, k)];
+                        let rounding = rounding_of(&g, &to_a_i);
+                        pi[k] = barth_jespersen(g.dot(&to_a_i), fit[i].lo[k] - fi, fit[i].hi[k] - fi, rounding);
+                    }
                     if j < n {
                         let fj = group.at(values, j, k);
                         let g = grads[group.slot(j, k)];
@@ -444,12 +457,14 @@ impl<const D: usize, T: Real> Buffers<D, T> {
             }
             AxisSums { fit: FitSums::own(f), near: Nearest::none() }
         };
+        let keys = stencil.neighbours.keyed().map(|o| &o.keys[..]);
+        let tie = |j: usize| keys.map_or(j as u64, |k| k[j]);
         accumulate(&mut self.axis_loop, stencil, &mut self.axis, own, |pr| {
             let (delta, r2, w_i, w_j) = geometry(stencil, pr);
             let (fit_i, fit_j) = fit_pair(group, values, pr, &delta, (w_i, w_j));
             let (mut near_i, mut near_j) = (Nearest::none(), Nearest::none());
-            near_i.offer(&delta, r2, pr.j as u32);
-            near_j.offer(&(-delta), r2, pr.i as u32);
+            near_i.offer(&delta, r2, pr.j as u32, tie(pr.j));
+            near_j.offer(&(-delta), r2, pr.i as u32, tie(pr.i));
             (AxisSums { fit: fit_i, near: near_i }, AxisSums { fit: fit_j, near: near_j })
         });
         let (sums, x) = (&self.axis, stencil.positions);

@@ -12,6 +12,7 @@
 //! of state; the density is either integrated (continuity equation) or summed
 //! from the neighbours, as the scheme chooses.
 
+pub(crate) mod keyed;
 mod neighbours;
 pub(crate) mod order;
 pub mod reference;
@@ -113,6 +114,13 @@ pub enum GhostOrigin {
     /// A particle with a state of its own (a dummy particle holding the
     /// initial state): zero slopes.
     Fixed,
+    /// A copy of a particle that another rank of a distributed run owns
+    /// (or of an image of one): its state and slopes come from that rank.
+    Remote {
+        /// The particle's order key (its id and image code): the place of
+        /// its terms in its neighbours' sums, the same on every rank.
+        key: u64,
+    },
 }
 
 /// Builds a [`ParticleSystem`]; see there for an example.
@@ -130,6 +138,7 @@ pub struct ParticleSystemBuilder<const D: usize, T: Real = f64> {
     e: Option<Vec<T>>,
     p: Option<Vec<T>>,
     h: Option<Vec<T>>,
+    ids: Option<Vec<u64>>,
     smoothing: SmoothingLength<T>,
 }
 
@@ -167,6 +176,14 @@ impl<const D: usize, T: Real> ParticleSystemBuilder<D, T> {
     /// Smoothing lengths ($> 0$), kept fixed unless a rule is set.
     pub fn smoothing_lengths(mut self, h: Vec<T>) -> Self {
         self.h = Some(h);
+        self
+    }
+    /// Stable particle ids (default: the index, `0..n`): distinct and below
+    /// $2^{54}$. A distributed run gives each rank its particles with their
+    /// global ids; sums in id order ([`SumOrder::ById`](crate::integrator::SumOrder::ById))
+    /// read them.
+    pub fn ids(mut self, ids: Vec<u64>) -> Self {
+        self.ids = Some(ids);
         self
     }
     /// The smoothing-length rule. With [`SmoothingLength::Adaptive`] the
@@ -242,7 +259,16 @@ impl<const D: usize, T: Real> ParticleSystemBuilder<D, T> {
         };
         self.smoothing.validate()?;
         check_positive(Quantity::SmoothingLength, &h)?;
-        let id = (0..n as u64).collect();
+        let id = match self.ids {
+            None => (0..n as u64).collect(),
+            Some(ids) => {
+                if ids.len() != n {
+                    return Err(ConfigError::LengthMismatch { quantity: Quantity::Id, expected: n, found: ids.len() });
+                }
+                check_ids(&ids)?;
+                ids
+            }
+        };
         Ok(ParticleSystem {
             gas,
             smoothing: self.smoothing,
@@ -257,6 +283,31 @@ impl<const D: usize, T: Real> ParticleSystemBuilder<D, T> {
             id,
             ghost_origin: Vec::new(),
         })
+    }
+}
+
+/// The largest id a particle may have: the sums' keys keep 9 bits below it.
+pub const MAX_ID: u64 = (1 << 54) - 1;
+
+fn check_ids(ids: &[u64]) -> Result<(), ConfigError> {
+    if let Some(index) = ids.iter().position(|&id| id > MAX_ID) {
+        return Err(ConfigError::InvalidParticle {
+            index,
+            quantity: Quantity::Id,
+            value: ids[index] as f64,
+            requirement: "at most 2^54 - 1",
+        });
+    }
+    let mut sorted: Vec<(u64, usize)> = ids.iter().copied().zip(0..).collect();
+    sorted.sort_unstable();
+    match sorted.windows(2).find(|w| w[0].0 == w[1].0) {
+        None => Ok(()),
+        Some(w) => Err(ConfigError::InvalidParticle {
+            index: w[1].1.max(w[0].1),
+            quantity: Quantity::Id,
+            value: w[0].0 as f64,
+            requirement: "distinct from every other particle's id",
+        }),
     }
 }
 
@@ -301,8 +352,30 @@ impl<const D: usize, T: Real> ParticleSystem<D, T> {
             e: None,
             p: None,
             h: None,
+            ids: None,
             smoothing: SmoothingLength::Fixed,
         }
+    }
+
+    /// A system with no particles: the part of a rank of a distributed run
+    /// that starts with none of them ([`crate::distributed`]); the builder
+    /// refuses an empty system.
+    pub fn empty(gas: IdealGas<T>, smoothing: SmoothingLength<T>) -> Result<Self, ConfigError> {
+        smoothing.validate()?;
+        Ok(ParticleSystem {
+            gas,
+            smoothing,
+            n_fluid: 0,
+            x: Vec::new(),
+            v: Vec::new(),
+            m: Vec::new(),
+            rho: Vec::new(),
+            e: Vec::new(),
+            p: Vec::new(),
+            h: Vec::new(),
+            id: Vec::new(),
+            ghost_origin: Vec::new(),
+        })
     }
 
     /// The gas.
@@ -329,7 +402,8 @@ impl<const D: usize, T: Real> ParticleSystem<D, T> {
         self.n_fluid
     }
 
-    /// Never true: a system has at least one particle.
+    /// True only for a system made by [`ParticleSystem::empty`]: a built
+    /// system has at least one particle.
     pub fn is_empty(&self) -> bool {
         self.n_fluid == 0
     }
@@ -595,4 +669,42 @@ impl<const D: usize, T: Real> ParticleSystem<D, T> {
     pub fn fluid_positions_mut(&mut self) -> &mut [SVector<T, D>] {
         &mut self.x[..self.n_fluid]
     }
+}
+
+impl<const D: usize, T: Real> ParticleSystem<D, T> {
+    /// Drops the ghosts and keeps the fluid particles whose `keep` is true,
+    /// in order (a distributed run's particles leaving for other ranks).
+    pub(crate) fn retain_fluid(&mut self, keep: &[bool]) {
+        self.ghosts_mut().clear();
+        retain_vec(&mut self.x, keep);
+        retain_vec(&mut self.v, keep);
+        retain_vec(&mut self.m, keep);
+        retain_vec(&mut self.rho, keep);
+        retain_vec(&mut self.e, keep);
+        retain_vec(&mut self.p, keep);
+        retain_vec(&mut self.h, keep);
+        retain_vec(&mut self.id, keep);
+        self.n_fluid = self.x.len();
+    }
+
+    /// Appends a fluid particle (arriving from another rank), after dropping
+    /// the ghosts.
+    pub(crate) fn push_fluid(&mut self, p: GhostParticle<D, T>, id: u64) {
+        self.ghosts_mut().clear();
+        self.x.push(p.x);
+        self.v.push(p.v);
+        self.m.push(p.m);
+        self.rho.push(p.rho);
+        self.e.push(p.e);
+        self.p.push(p.p);
+        self.h.push(p.h);
+        self.id.push(id);
+        self.n_fluid += 1;
+    }
+}
+
+/// Keeps the entries of `v` whose flag is true.
+pub(crate) fn retain_vec<A>(v: &mut Vec<A>, flags: &[bool]) {
+    let mut it = flags.iter();
+    v.retain(|_| *it.next().unwrap_or(&true));
 }

@@ -55,6 +55,8 @@ pub struct Neighbours<T: Real = f64> {
     /// 2D/3D: ghost indices in Morton order of position, with their keys.
     ghost_keys: Vec<(u64, u32)>,
     ghost_order: Vec<u32>,
+    /// Sums in key order, if asked for (see `keyed`).
+    pub(crate) keyed: Option<super::keyed::KeyedOrder>,
 }
 
 impl<T: Real> Default for Neighbours<T> {
@@ -70,6 +72,7 @@ impl<T: Real> Default for Neighbours<T> {
             ghost_tree: Tree::default(),
             ghost_keys: Vec::new(),
             ghost_order: Vec::new(),
+            keyed: None,
         }
     }
 }

@@ -216,6 +216,9 @@ pub struct RunConfig {
     pub method: Method,
     /// Global or individual time steps.
     pub stepping: Stepping,
+    /// The order of every particle's sums (storage order by default; by id
+    /// for results that do not depend on it, [`SumOrder`](crate::SumOrder)).
+    pub sum_order: crate::SumOrder,
     /// The energy variable advanced: internal (the default) or total (total
     /// energy conserved to round-off with the conservative weights).
     pub energy: EnergyVariable,
@@ -258,6 +261,7 @@ impl Default for RunConfig {
             time_step: StepChoice::Cfl(DEFAULT_CFL),
             method: Method::default(),
             stepping: Stepping::default(),
+            sum_order: crate::SumOrder::default(),
             energy: EnergyVariable::default(),
             adaptive_h: true,
             boundary: BoundaryChoice::Dummy,
@@ -339,7 +343,8 @@ pub fn simulate_with_observer<const D: usize, T: Real, S: Scheme<D, T>, B: Bound
         .with_method(cfg.method)
         .with_energy(cfg.energy)
         .with_step_limit(cfg.max_steps.unwrap_or(u64::MAX))
-        .with_stepping(cfg.stepping)?;
+        .with_stepping(cfg.stepping)?
+        .with_sum_order(cfg.sum_order, &mut sys)?;
     let initial = sys.clone();
     let start = Instant::now();
     let stats = integ.run_until(&mut sys, t_end, &mut Forward(observer))?;

@@ -1,7 +1,7 @@
 //! Contact SPH: the scheme of Zhang, Tian, Kuo and Chen (2013).
 
 use super::pairs::PairLoop;
-use super::{DensityMode, Impulses, Rates, Schedule, Scheme, Weights, bounded};
+use super::{DensityMode, Impulses, Rates, Schedule, Scheme, SlopeShare, Weights, bounded};
 use crate::dim::{particle_radius, separation};
 use crate::error::{ConfigError, StepError};
 use crate::gas::IdealGas;
@@ -459,7 +459,22 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, K: Kernel<D, T>, R: RiemannSolve
         time: f64,
         out: &mut [Rates<D, T>],
     ) -> Result<(), StepError> {
+        self.rates_sharing(sys, nbrs, exec, time, out, &mut |_, _, _| Ok(()))
+    }
+
+    fn rates_sharing(
+        &mut self,
+        sys: &ParticleSystem<D, T>,
+        nbrs: &Neighbours<T>,
+        exec: Execution,
+        time: f64,
+        out: &mut [Rates<D, T>],
+        share: &mut SlopeShare<'_, D, T>,
+    ) -> Result<(), StepError> {
         self.prepare_pairs(sys, nbrs, exec, None);
+        if L::NEEDS_SLOPES {
+            share(sys, field_count(D), &mut self.work.slopes)?;
+        }
         let (terms, (pairs, _)) = self.pair_terms(sys, time);
         pairs.run(exec, nbrs, out, |i| terms.init(i), |pr| terms.pair(pr))
     }
@@ -720,7 +735,8 @@ impl<const D: usize, T: Real, L: Limiter<D, T>, R: RiemannSolver<T>> PairTerms<'
 /// gradient's component along a mirrored axis changes sign, and so does a
 /// velocity component along it (field $V + k$ for axis $k$), whose gradient
 /// is then mirrored too. Periodic images keep their source's slopes; a
-/// ghost with a state of its own (a dummy particle) has none.
+/// ghost with a state of its own (a dummy particle) has none; a copy of
+/// another rank's particle gets its slopes from that rank.
 fn ghost_slopes<const D: usize, T: Real>(sys: &ParticleSystem<D, T>, nf: usize, slopes: &mut [SVector<T, D>]) {
     let n = sys.len();
     let (fluid, ghosts) = slopes.split_at_mut(n * nf);
@@ -741,6 +757,8 @@ fn ghost_slopes<const D: usize, T: Real>(sys: &ParticleSystem<D, T>, nf: usize, 
                 }
             }
             GhostOrigin::Fixed => out.iter_mut().for_each(|s| *s = SVector::zeros()),
+            // Its owner's slopes arrive after this (`BoundaryHandler::share_slopes`).
+            GhostOrigin::Remote { .. } => {}
         }
     }
 }

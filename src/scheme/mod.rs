@@ -119,6 +119,29 @@ pub trait Scheme<const D: usize, T: Real = f64> {
         out: &mut [Rates<D, T>],
     ) -> Result<(), StepError>;
 
+    /// [`rates`](Scheme::rates), with `share` called on the per-particle
+    /// slopes (`fields` gradients per particle, fluid then ghosts) once they
+    /// are reconstructed and before any pair reads them: a distributed run
+    /// completes there the slopes of its copies of other ranks' particles
+    /// ([`BoundaryHandler::share_slopes`](crate::BoundaryHandler::share_slopes)).
+    ///
+    /// The default calls [`rates`](Scheme::rates) and never `share`: right
+    /// for a scheme whose pair terms read no slopes. A scheme that
+    /// reconstructs with slopes must call `share`, or a distributed run
+    /// would give other ranks' particles none.
+    fn rates_sharing(
+        &mut self,
+        sys: &ParticleSystem<D, T>,
+        nbrs: &Neighbours<T>,
+        exec: Execution,
+        time: f64,
+        out: &mut [Rates<D, T>],
+        share: &mut SlopeShare<'_, D, T>,
+    ) -> Result<(), StepError> {
+        let _ = share;
+        self.rates(sys, nbrs, exec, time, out)
+    }
+
     /// Whether the scheme implements [`scheduled_rates`](Scheme::scheduled_rates),
     /// which individual time steps need.
     fn supports_individual_steps(&self) -> bool {
@@ -146,6 +169,11 @@ pub trait Scheme<const D: usize, T: Real = f64> {
         Err(StepError::Unsupported { what: "individual time steps with this scheme", time: schedule.time })
     }
 }
+
+/// What [`Scheme::rates_sharing`] calls on the reconstructed slopes:
+/// `(system, fields per particle, slopes of every particle)`.
+pub type SlopeShare<'a, const D: usize, T> =
+    dyn FnMut(&ParticleSystem<D, T>, usize, &mut [SVector<T, D>]) -> Result<(), StepError> + 'a;
 
 /// Density by summation (eq. 2.9), $\rho\_i = \sum\_j m\_j W(r\_{ij}, h\_{ij})$,
 /// the particle's own term $m\_i W(0, h\_i)$ included. Writes the fluid

@@ -24,11 +24,17 @@ impl<C> Default for Spill<C> {
 #[derive(Clone, Debug)]
 pub(crate) struct PairLoop<C> {
     spills: Vec<Spill<C>>,
+    /// With sums in key order: each chunk's pair contributions, in pair
+    /// order (`None` for a skipped pair), and its first error.
+    kept: Vec<Kept<C>>,
 }
+
+/// One chunk's kept pair contributions (`None` for a skipped pair) and its first error.
+type Kept<C> = (Vec<Option<(C, C)>>, Option<StepError>);
 
 impl<C> Default for PairLoop<C> {
     fn default() -> Self {
-        Self { spills: Vec::new() }
+        Self { spills: Vec::new(), kept: Vec::new() }
     }
 }
 
@@ -72,6 +78,9 @@ impl<C: Copy + AddAssign + Send + Sync> PairLoop<C> {
         I: Fn(usize) -> C + Sync,
         P: Fn(&Pair<T>) -> Result<Option<(C, C)>, StepError> + Sync,
     {
+        if nbrs.keyed().is_some() {
+            return self.run_keyed(exec, nbrs, out, init, pair);
+        }
         let n_fluid = out.len();
         let len = nbrs.chunk_len();
         self.spills.resize_with(nbrs.chunks.len(), Spill::default);
@@ -129,5 +138,84 @@ impl<C: Copy + AddAssign + Send + Sync> PairLoop<C> {
             }
         }
         Ok(())
+    }
+
+    /// [`run_some`](Self::run_some) with sums in key order (see
+    /// `particles::keyed`): every pair is evaluated with its particle of
+    /// smaller key first, and kept; then each particle adds its terms in
+    /// increasing key of the partner. Twice the memory traffic of the
+    /// storage-order loop, and a result that depends only on each
+    /// particle's neighbourhood.
+    fn run_keyed<T: Real, I, P>(
+        &mut self,
+        exec: Execution,
+        nbrs: &Neighbours<T>,
+        out: &mut [C],
+        init: I,
+        pair: P,
+    ) -> Result<(), StepError>
+    where
+        I: Fn(usize) -> C + Sync,
+        P: Fn(&Pair<T>) -> Result<Option<(C, C)>, StepError> + Sync,
+    {
+        let Some(order) = nbrs.keyed() else {
+            return Ok(());
+        };
+        let keys = &order.keys;
+        self.kept.resize_with(nbrs.chunks.len(), || (Vec::new(), None));
+        let evaluate = |c: usize, (kept, error): &mut Kept<C>| {
+            let chunk = &nbrs.chunks[c];
+            kept.clear();
+            *error = None;
+            for i in chunk.start..chunk.end {
+                for pr in chunk.pairs_of(i) {
+                    let result = if keys[pr.j] < keys[pr.i] {
+                        pair(&Pair { i: pr.j, j: pr.i, ..pr }).map(|r| r.map(|(cj, ci)| (ci, cj)))
+                    } else {
+                        pair(&pr)
+                    };
+                    match result {
+                        Ok(r) => kept.push(r),
+                        Err(e) => {
+                            *error = Some(e);
+                            return;
+                        }
+                    }
+                }
+            }
+        };
+        for_each_indexed_mut(exec, &mut self.kept, evaluate);
+        for (_, error) in &mut self.kept {
+            if let Some(e) = error.take() {
+                return Err(e);
+            }
+        }
+        let kept = &self.kept;
+        crate::parallel::for_each_chunk_mut(exec, out, crate::parallel::CHUNK, |start, local| {
+            for (k, slot) in local.iter_mut().enumerate() {
+                let i = start + k;
+                let mut sum = init(i);
+                let entries = &order.entries[order.offsets[i] as usize..order.offsets[i + 1] as usize];
+                for inc in entries {
+                    if let Some((ci, cj)) = kept[inc.chunk as usize].0[(inc.slot >> 1) as usize] {
+                        sum += if inc.slot & 1 == 0 { ci } else { cj };
+                    }
+                }
+                *slot = sum;
+            }
+        });
+        Ok(())
+    }
+}
+
+/// Runs `f(k, item)` on every item, serially or in parallel.
+fn for_each_indexed_mut<I: Send, F: Fn(usize, &mut I) + Sync + Send>(exec: Execution, items: &mut [I], f: F) {
+    match exec {
+        #[cfg(feature = "rayon")]
+        Execution::Parallel => {
+            use rayon::prelude::*;
+            items.par_iter_mut().enumerate().for_each(|(k, it)| f(k, it))
+        }
+        _ => items.iter_mut().enumerate().for_each(|(k, it)| f(k, it)),
     }
 }

@@ -1,13 +1,14 @@
 //! The integration tests, one binary with a module per layer.
 //!
 //! Heavy simulation tests assume a release build: run them with the README's
-//! command, `cargo test --release --all-features`.
+//! command, `cargo test --release --features rayon,proptest,vtk`.
 
 mod api;
 mod boundary;
 mod common;
 mod conservation;
 mod contact;
+mod distributed;
 mod f32;
 mod individual;
 mod integrator;
@@ -24,3 +25,4 @@ mod sph;
 // Draws its tubes with `contact_sph::testing`: needs the `proptest` feature.
 #[cfg(feature = "proptest")]
 mod stress;
+mod sum_order;

@@ -726,7 +726,7 @@ fn check_build_error(input: &FuzzInput, e: &ConfigError) -> Result<(), TestCaseE
                 Quantity::Density => &input.rho,
                 Quantity::Pressure | Quantity::InternalEnergy => &input.thermo,
                 Quantity::SmoothingLength => input.h.as_deref().unwrap_or(&[]),
-                Quantity::Gamma => &[],
+                Quantity::Gamma | Quantity::Id => &[],
             };
             prop_assert!(index < n, "index {} of {}", index, n);
             // The reported value is the entry (or, for a derived pressure or
