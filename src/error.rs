@@ -362,12 +362,6 @@ pub enum BoundaryError {
     /// The halo exchange of a distributed run failed.
     #[error("halo exchange: {0}")]
     Communication(CommError),
-    /// A boundary that distributed runs do not provide yet.
-    #[error("{what} is not available in distributed runs")]
-    NotDistributed {
-        /// The boundary.
-        what: &'static str,
-    },
 }
 
 /// A time step that could not be completed.
@@ -478,18 +472,6 @@ pub enum StepError {
         /// The (lowest) failed rank.
         rank: usize,
         /// The time of the failed step.
-        time: f64,
-    },
-    /// A particle of a distributed run moved further than the domain next to
-    /// its own in one step, or a halo would reach beyond the neighbouring
-    /// domain.
-    #[error("at t = {time}: particle {id} {what}")]
-    Decomposition {
-        /// The particle's stable id.
-        id: u64,
-        /// What happened.
-        what: &'static str,
-        /// The time of the step.
         time: f64,
     },
 }

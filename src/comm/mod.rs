@@ -156,6 +156,12 @@ impl<C: Communicator + ?Sized> Communicator for &mut C {
     }
 }
 
+/// [`CommError::BufferCount`] unless `send` holds one buffer for each of
+/// `ranks` ranks: every implementation's check before it sends anything.
+pub(crate) fn one_buffer_per_rank(send: &[Vec<u8>], ranks: usize) -> Result<(), CommError> {
+    if send.len() == ranks { Ok(()) } else { Err(CommError::BufferCount { found: send.len(), ranks }) }
+}
+
 /// `min` that keeps a NaN.
 fn nan_min(a: f64, b: f64) -> f64 {
     if a.is_nan() || b.is_nan() { f64::NAN } else { a.min(b) }

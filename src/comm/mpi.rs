@@ -188,9 +188,7 @@ impl Communicator for MpiCommunicator {
     /// [`CommError::BufferCount`] (before anything is sent) unless `send`
     /// holds one buffer per rank.
     fn exchange(&mut self, mut send: Vec<Vec<u8>>) -> Result<Vec<Vec<u8>>, CommError> {
-        if send.len() != self.size {
-            return Err(CommError::BufferCount { found: send.len(), ranks: self.size });
-        }
+        super::one_buffer_per_rank(&send, self.size)?;
         let me = self.rank;
         let own = std::mem::take(&mut send[me]);
         let mut received: Vec<Vec<u8>> = vec![Vec::new(); self.size];

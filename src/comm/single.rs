@@ -32,9 +32,7 @@ impl Communicator for SingleProcess {
     /// Returns `send` itself; [`CommError::BufferCount`] unless it holds
     /// exactly one buffer.
     fn exchange(&mut self, send: Vec<Vec<u8>>) -> Result<Vec<Vec<u8>>, CommError> {
-        if send.len() != 1 {
-            return Err(CommError::BufferCount { found: send.len(), ranks: 1 });
-        }
+        super::one_buffer_per_rank(&send, 1)?;
         Ok(send)
     }
 

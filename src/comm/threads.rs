@@ -220,9 +220,7 @@ impl Communicator for ThreadComm {
     /// other rank receives from this call) unless `send` holds one buffer
     /// per rank.
     fn exchange(&mut self, mut send: Vec<Vec<u8>>) -> Result<Vec<Vec<u8>>, CommError> {
-        if send.len() != self.size {
-            return Err(CommError::BufferCount { found: send.len(), ranks: self.size });
-        }
+        super::one_buffer_per_rank(&send, self.size)?;
         let own = std::mem::take(&mut send[self.rank]);
         let mut received = self.collective(Kind::Exchange, |r| std::mem::take(&mut send[r]))?;
         received[self.rank] = own;

@@ -130,6 +130,23 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
         Ok(received.into_iter().map(|mut m| m.split_off(1)).collect())
     }
 
+    /// One exchange of what `write` writes for each entry of every rank's
+    /// send list (fluid index, periodic shift).
+    fn send_each(&mut self, write: impl Fn(&mut Writer, usize, &[i8; D])) -> Result<Vec<Vec<u8>>, BoundaryError> {
+        let payloads = self
+            .sends
+            .iter()
+            .map(|list| {
+                let mut w = Writer::default();
+                for &(j, s) in list {
+                    write(&mut w, j as usize, &s);
+                }
+                w.0
+            })
+            .collect();
+        self.collective(payloads)
+    }
+
     /// The same `payload` to every rank; what each sent back.
     pub(crate) fn broadcast(&mut self, payload: Vec<u8>) -> Result<Vec<Vec<u8>>, BoundaryError> {
         let size = self.comm.size();
@@ -172,38 +189,38 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
         out.push([0; D]);
         for axis in 0..D {
             let Some((lo, hi)) = self.periodic[axis] else { continue };
-            let mut options = Vec::with_capacity(2);
-            if x[axis] - lo < reach {
-                options.push(1i8);
-            }
-            if hi - x[axis] < reach {
-                options.push(-1i8);
-            }
             let count = out.len();
-            for &o in &options {
-                for k in 0..count {
-                    let mut s = out[k];
-                    s[axis] = o;
-                    out.push(s);
+            for (near, o) in [(x[axis] - lo < reach, 1i8), (hi - x[axis] < reach, -1i8)] {
+                if near {
+                    for k in 0..count {
+                        let mut s = out[k];
+                        s[axis] = o;
+                        out.push(s);
+                    }
                 }
             }
         }
     }
+}
 
-    /// `x` shifted by whole periods (the serial periodic boundary's arithmetic).
-    fn shifted(&self, x: &SVector<T, D>, shift: &[i8; D]) -> SVector<T, D> {
-        let mut y = *x;
-        for axis in 0..D {
-            if let Some((lo, hi)) = self.periodic[axis] {
-                match shift[axis] {
-                    1 => y[axis] += hi - lo,
-                    -1 => y[axis] -= hi - lo,
-                    _ => {}
-                }
+/// `x` shifted by whole periods on the `periodic` axes (the serial
+/// periodic boundary's arithmetic, so images agree bitwise).
+fn shifted<const D: usize, T: Real>(
+    periodic: &[Option<(T, T)>; D],
+    x: &SVector<T, D>,
+    shift: &[i8; D],
+) -> SVector<T, D> {
+    let mut y = *x;
+    for axis in 0..D {
+        if let Some((lo, hi)) = periodic[axis] {
+            match shift[axis] {
+                1 => y[axis] += hi - lo,
+                -1 => y[axis] -= hi - lo,
+                _ => {}
             }
         }
-        y
     }
+    y
 }
 
 /// One rank's fluid box and largest smoothing length.
@@ -277,7 +294,7 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
             let (x, h) = (sys.x[j], sys.h[j]);
             self.shifts(&x, self.support * half * (h + h_all), &mut shifts);
             for s in &shifts {
-                let y = self.shifted(&x, s);
+                let y = shifted(&self.periodic, &x, s);
                 for (r, b) in boxes.iter().enumerate() {
                     if r == me && *s == [0; D] {
                         continue;
@@ -295,28 +312,18 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
         }
         for &(j, s) in &self.images {
             let mut g = sys.particle(j as usize);
-            g.x = self.shifted(&g.x, &s);
+            g.x = shifted(&self.periodic, &g.x, &s);
             sys.ghosts_mut().push(g, GhostOrigin::Image { source: j, mirrored: 0 });
         }
         self.first_remote = self.images.len();
-        let mut payloads = Vec::with_capacity(size);
-        for list in &self.sends {
-            let mut w = Writer::default();
-            for &(j, s) in list {
-                let p = sys.particle(j as usize);
-                let y = self.shifted(&p.x, &s);
-                w.u64(image_key(particle_key(sys.id[j as usize]), &p.x, &y, 0));
-                w.vector(&y);
-                w.vector(&p.v);
-                w.real(p.m);
-                w.real(p.rho);
-                w.real(p.e);
-                w.real(p.p);
-                w.real(p.h);
-            }
-            payloads.push(w.0);
-        }
-        let received = self.collective(payloads)?;
+        let (periodic, ids) = (self.periodic, &sys.id);
+        let received = self.send_each(|w, j, s| {
+            let mut p = sys.particle(j);
+            let y = shifted(&periodic, &p.x, s);
+            w.u64(image_key(particle_key(ids[j]), &p.x, &y, 0));
+            p.x = y;
+            write_state(w, &p);
+        })?;
         self.received.clear();
         for (rank, m) in received.iter().enumerate() {
             let mut r = Reader::new(m, rank);
@@ -338,34 +345,13 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
             g.x = sys.ghosts_mut().get(k).x;
             sys.ghosts_mut().set(k, g);
         }
-        let mut payloads = Vec::with_capacity(self.sends.len());
-        for list in &self.sends {
-            let mut w = Writer::default();
-            for &(j, _) in list {
-                let p = sys.particle(j as usize);
-                w.vector(&p.v);
-                w.real(p.rho);
-                w.real(p.e);
-                w.real(p.p);
-                w.real(p.h);
-            }
-            payloads.push(w.0);
-        }
-        let received = self.collective(payloads)?;
+        let received = self.send_each(|w, j, _| write_thermo(w, &sys.particle(j)))?;
         let mut k = self.first_remote;
         for (rank, m) in received.iter().enumerate() {
             let mut r = Reader::new(m, rank);
             for _ in 0..self.received[rank] {
                 let mut g = sys.ghosts_mut().get(k);
-                let read = |r: &mut Reader<'_>, g: &mut GhostParticle<D, T>| -> Result<(), CommError> {
-                    g.v = r.vector()?;
-                    g.rho = r.real()?;
-                    g.e = r.real()?;
-                    g.p = r.real()?;
-                    g.h = r.real()?;
-                    Ok(())
-                };
-                read(&mut r, &mut g).map_err(BoundaryError::Communication)?;
+                read_thermo(&mut r, &mut g).map_err(BoundaryError::Communication)?;
                 sys.ghosts_mut().set(k, g);
                 k += 1;
             }
@@ -379,17 +365,9 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
         fields: usize,
         slopes: &mut [SVector<T, D>],
     ) -> Result<(), BoundaryError> {
-        let mut payloads = Vec::with_capacity(self.sends.len());
-        for list in &self.sends {
-            let mut w = Writer::default();
-            for &(j, _) in list {
-                for g in &slopes[j as usize * fields..(j as usize + 1) * fields] {
-                    w.vector(g);
-                }
-            }
-            payloads.push(w.0);
-        }
-        let received = self.collective(payloads)?;
+        let shared: &[SVector<T, D>] = slopes;
+        let received =
+            self.send_each(|w, j, _| shared[j * fields..(j + 1) * fields].iter().for_each(|g| w.vector(g)))?;
         let mut slot = sys.len() + self.first_remote;
         for (rank, m) in received.iter().enumerate() {
             let mut r = Reader::new(m, rank);
@@ -438,6 +416,26 @@ pub(crate) fn read_state<const D: usize, T: Real>(r: &mut Reader<'_>) -> Result<
         p: r.real()?,
         h: r.real()?,
     })
+}
+
+/// What changes of a particle after its position: velocity, density,
+/// internal energy, pressure, smoothing length.
+fn write_thermo<const D: usize, T: Real>(w: &mut Writer, p: &GhostParticle<D, T>) {
+    w.vector(&p.v);
+    w.real(p.rho);
+    w.real(p.e);
+    w.real(p.p);
+    w.real(p.h);
+}
+
+/// Reads what [`write_thermo`] writes into `g`.
+fn read_thermo<const D: usize, T: Real>(r: &mut Reader<'_>, g: &mut GhostParticle<D, T>) -> Result<(), CommError> {
+    g.v = r.vector()?;
+    g.rho = r.real()?;
+    g.e = r.real()?;
+    g.p = r.real()?;
+    g.h = r.real()?;
+    Ok(())
 }
 
 /// Writes what [`read_state`] reads.

@@ -140,7 +140,7 @@ where
                 self.migrate(sys, info.time)?;
                 Ok(info)
             }
-            Err(e) => Err(self.failed(e, self.integ.time())),
+            Err(e) => Err(self.failed(e)),
         }
     }
 
@@ -233,7 +233,7 @@ where
             while !r.is_done() {
                 match read_arrival::<D, T>(&mut r) {
                     Ok(a) => arrivals.push(a),
-                    Err(source) => return Err(self.failed(StepError::Communication { source, time }, time)),
+                    Err(source) => return Err(self.failed(StepError::Communication { source, time })),
                 }
             }
         }
@@ -243,13 +243,12 @@ where
 
     /// This rank's step failed with `e`: unless another rank's failure is
     /// the cause, the other ranks are told at the next exchange.
-    fn failed(&mut self, e: StepError, time: f64) -> StepError {
+    fn failed(&mut self, e: StepError) -> StepError {
         match e {
             StepError::Boundary { source: BoundaryError::RankFailed { rank }, time } => {
                 StepError::RankFailed { rank, time }
             }
             other => {
-                let _ = time;
                 self.integ.boundary_mut().fail_step();
                 other
             }

@@ -35,6 +35,8 @@ pub(crate) struct KeyedOrder {
     /// `entries[offsets[i]..offsets[i + 1]]` are fluid particle `i`'s pairs.
     pub offsets: Vec<u32>,
     pub entries: Vec<Incident>,
+    /// Scratch of the build: the next free entry of each particle.
+    next: Vec<u32>,
 }
 
 /// Bits of a key below the particle id: the image code.
@@ -124,7 +126,9 @@ impl<T: Real> Neighbours<T> {
         let total = order.offsets[n_fluid] as usize;
         order.entries.clear();
         order.entries.resize(total, Incident { key: 0, chunk: 0, slot: 0 });
-        let mut next: Vec<u32> = order.offsets[..n_fluid].to_vec();
+        let next = &mut order.next;
+        next.clear();
+        next.extend_from_slice(&order.offsets[..n_fluid]);
         for (c, chunk) in self.chunks.iter().enumerate() {
             for i in chunk.start..chunk.end {
                 let k = i - chunk.start;

@@ -46,7 +46,7 @@ fn blast(n: usize, blob: bool) -> ParticleSystem<2> {
 }
 
 /// The state of every particle of the blast after `steps` steps, sorted by id.
-fn run<L: Limiter<2> + Clone>(limiter: L, blob: bool, order: SumOrder, exec: Execution) -> Vec<[f64; 6]> {
+fn run<L: Limiter<2> + Clone>(limiter: L, blob: bool, order: SumOrder, exec: Execution, steps: u64) -> Vec<[f64; 6]> {
     let mut sys = blast(40, blob);
     let scheme = ContactSph::<2>::with_limiter(limiter);
     let mut integ = Integrator::new(scheme, NoBoundary, TimeStep::Fixed(4e-4), &mut sys)
@@ -54,7 +54,7 @@ fn run<L: Limiter<2> + Clone>(limiter: L, blob: bool, order: SumOrder, exec: Exe
         .with_execution(exec)
         .with_sum_order(order, &mut sys)
         .unwrap();
-    integ.run_steps(&mut sys, 12, &mut ()).unwrap();
+    integ.run_steps(&mut sys, steps, &mut ()).unwrap();
     let mut out: Vec<(u64, [f64; 6])> = (0..sys.len())
         .filter(|&i| sys.ids()[i] < 1_000_000)
         .map(|i| {
@@ -73,32 +73,38 @@ fn differing(a: &[[f64; 6]], b: &[[f64; 6]]) -> usize {
 #[test]
 fn sums_in_id_order_do_not_depend_on_storage_or_on_far_particles() {
     for exec in [Execution::Serial, Execution::Parallel] {
-        let plain = run(LimitedGradient, false, SumOrder::ById, Execution::Serial);
-        let with_blob = run(LimitedGradient, true, SumOrder::ById, exec);
+        let plain = run(LimitedGradient, false, SumOrder::ById, Execution::Serial, 12);
+        let with_blob = run(LimitedGradient, true, SumOrder::ById, exec, 12);
         assert_eq!(plain.len(), 1600);
         assert_eq!(differing(&plain, &with_blob), 0, "{exec:?}: limited gradient");
-        let plain = run(Minmod, false, SumOrder::ById, Execution::Serial);
-        let with_blob = run(Minmod, true, SumOrder::ById, exec);
+        let plain = run(Minmod, false, SumOrder::ById, Execution::Serial, 12);
+        let with_blob = run(Minmod, true, SumOrder::ById, exec, 12);
         assert_eq!(differing(&plain, &with_blob), 0, "{exec:?}: minmod per axis");
     }
     // The same runs summed in storage order differ in the last bits (what
     // makes the test above mean something), and agree to round-off.
-    let plain = run(LimitedGradient, false, SumOrder::Storage, Execution::Serial);
-    let with_blob = run(LimitedGradient, true, SumOrder::Storage, Execution::Serial);
-    let by_id = run(LimitedGradient, false, SumOrder::ById, Execution::Serial);
+    let plain = run(LimitedGradient, false, SumOrder::Storage, Execution::Serial, 12);
+    let with_blob = run(LimitedGradient, true, SumOrder::Storage, Execution::Serial, 12);
     let moved = differing(&plain, &with_blob);
     println!("storage order: {moved} of 1600 particles differ in some bit with the far blob");
     assert!(moved > 0, "storage-order sums did not change with the particle set: the test would not see a fault");
-    let worst = plain
-        .iter()
-        .zip(&by_id)
-        .flat_map(|(a, b)| a.iter().zip(b.iter()).map(|(p, q)| (p - q).abs() / p.abs().max(1.0)))
+    // One step in either order: the same terms, added in another order, so
+    // round-off apart (a term dropped, doubled or given to the wrong side
+    // would show at the size of the terms). Compared away from the free
+    // edges of the lattice, by more than two kernel supports: at a free edge
+    // the least-squares fit is nearly singular and its regularisation (and
+    // the limiter's switches) turn round-off into differences of 1e-8 to
+    // 1e-5 within one step; over many steps these spread (2.0e-6 after 12).
+    let storage = run(LimitedGradient, false, SumOrder::Storage, Execution::Serial, 1);
+    let by_id = run(LimitedGradient, false, SumOrder::ById, Execution::Serial, 1);
+    let interior = |k: &usize| (8..32).contains(&(k / 40)) && (8..32).contains(&(k % 40));
+    let worst = (0..storage.len())
+        .filter(interior)
+        .flat_map(|k| (0..6).map(move |f| (k, f)))
+        .map(|(k, f)| (storage[k][f] - by_id[k][f]).abs() / storage[k][f].abs().max(1.0))
         .fold(0.0, f64::max);
-    // Round-off differences grow through the limiter's switches in a blast
-    // (measured: 2.0e-6 after 12 steps); a fault in the keyed sums would
-    // give differences of the size of the terms.
-    println!("storage against id order: largest relative difference {worst:.1e}");
-    assert!(worst < 1e-4, "{worst:.1e}");
+    println!("one step, storage against id order, interior: largest relative difference {worst:.1e}");
+    assert!(worst < 1e-12, "{worst:.1e}");
 }
 
 #[test]
