@@ -362,6 +362,23 @@ pub enum BoundaryError {
     /// The halo exchange of a distributed run failed.
     #[error("halo exchange: {0}")]
     Communication(CommError),
+    /// A domain of a distributed run is narrower than the halo's reach, so
+    /// a halo would pass through it into the domain beyond: the same on
+    /// every rank (every rank knows every domain and the reach). Fewer
+    /// ranks, or more particles per rank, make the domains wider.
+    #[error(
+        "rank {rank}'s domain is {width} wide along axis {axis}, less than the halo's reach {reach}: use fewer ranks"
+    )]
+    HaloBeyondNeighbour {
+        /// The rank whose domain is too narrow.
+        rank: usize,
+        /// The axis along which it is.
+        axis: usize,
+        /// Its width along that axis (within the particles' extent).
+        width: f64,
+        /// The halo's reach: the kernel support times the largest smoothing length.
+        reach: f64,
+    },
 }
 
 /// A time step that could not be completed.
@@ -463,6 +480,30 @@ pub enum StepError {
         /// What failed.
         source: CommError,
         /// The time of the failed step.
+        time: f64,
+    },
+    /// In a distributed run, a particle moved in one step from its rank's
+    /// domain into one beyond the halo's reach of it (more than one domain
+    /// away): a step far longer than the CFL bound allows, as a fixed time
+    /// step can be. The particle's neighbourhood on its new rank was never
+    /// exchanged, so the run stops.
+    #[error("at t = {time}: particle {id} jumped from rank {from}'s domain to rank {to}'s, beyond the halo")]
+    Jumped {
+        /// The particle's id.
+        id: u64,
+        /// The rank it left.
+        from: usize,
+        /// The rank whose domain it reached.
+        to: usize,
+        /// The end time of the step.
+        time: f64,
+    },
+    /// The rebalancing of a distributed run could not decompose the particles.
+    #[error("at t = {time}: rebalancing: {source}")]
+    Decomposition {
+        /// What failed.
+        source: crate::decomp::DecompError,
+        /// The time of the rebalancing.
         time: f64,
     },
     /// Another rank of a distributed run failed this step; its own error is

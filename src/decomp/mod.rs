@@ -89,6 +89,13 @@ pub enum DecompError {
         /// The number of particles on all ranks together.
         particles: u64,
     },
+    /// A domain owns no particle (a decomposition that is not [`Orb`], whose
+    /// domains are never empty, can leave one so); every rank returns it.
+    #[error("rank {rank}'s domain holds no particle")]
+    EmptyDomain {
+        /// The (lowest) rank with an empty domain.
+        rank: usize,
+    },
     /// A position component is NaN or infinite.
     #[error("particle {index} (on this rank): position component {axis} = {value} is not finite")]
     NonFinitePosition {
@@ -153,6 +160,16 @@ pub trait Decomposition<const D: usize, T: Real = f64> {
 
     /// The number of domains (the communicator size at the last decompose; 0 before).
     fn domains(&self) -> usize;
+
+    /// The box `rank` owns, as (lower corner, upper corner), if the domains
+    /// are boxes (unbounded sides infinite). A distributed run uses them to
+    /// check that no domain is narrower than the halo and that no particle
+    /// jumps beyond it; without boxes (`None`, the default) neither check
+    /// is made.
+    fn bounds(&self, rank: usize) -> Option<([f64; D], [f64; D])> {
+        let _ = rank;
+        None
+    }
 }
 
 /// The load imbalance of per-rank counts (or work): the largest over the

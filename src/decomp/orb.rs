@@ -161,6 +161,10 @@ impl<const D: usize, T: Real> Decomposition<D, T> for Orb<D> {
         Orb::name(self)
     }
 
+    fn bounds(&self, rank: usize) -> Option<([f64; D], [f64; D])> {
+        Orb::bounds(self, rank)
+    }
+
     fn decompose<C: Communicator>(
         &mut self,
         comm: &mut C,

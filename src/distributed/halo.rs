@@ -35,8 +35,16 @@ use nalgebra::SVector;
 /// Periodic axes are the halo's own (a periodic box cut among ranks has
 /// images across ranks); walls and dummy particles are not available in
 /// distributed runs yet.
+///
+/// Given the domains' boxes ([`Decomposition::bounds`](crate::decomp::Decomposition::bounds)),
+/// each position exchange also checks that no domain is narrower than the
+/// halo's reach $k \max\_j h\_j$ along an axis on which a domain lies
+/// beyond it ([`BoundaryError::HaloBeyondNeighbour`], on every rank alike):
+/// so a halo reaches at most into the domains next to a rank's own, and a
+/// particle that moves further than that in one step is caught as it
+/// migrates.
 #[derive(Debug)]
-pub struct Halo<const D: usize, C, T: Real = f64> {
+pub struct Halo<const D: usize, C: Communicator, T: Real = f64> {
     comm: C,
     periodic: [Option<(T, T)>; D],
     support: T,
@@ -49,6 +57,22 @@ pub struct Halo<const D: usize, C, T: Real = f64> {
     received: Vec<usize>,
     bytes_sent: u64,
     exchanges: u64,
+    /// The domains' boxes (empty: unknown, no checks).
+    domains: Vec<([f64; D], [f64; D])>,
+    /// The reach of the last position exchange: support times the largest h.
+    reach: f64,
+    /// Set while a distributed run is being built: dropping the halo then
+    /// (its rank failed on its own) tells the other ranks at their next exchange.
+    armed: bool,
+}
+
+impl<const D: usize, C: Communicator, T: Real> Drop for Halo<D, C, T> {
+    fn drop(&mut self) {
+        if self.armed {
+            self.armed = false;
+            self.signal_failure();
+        }
+    }
 }
 
 impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
@@ -64,6 +88,9 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
             received: Vec::new(),
             bytes_sent: 0,
             exchanges: 0,
+            domains: Vec::new(),
+            reach: 0.0,
+            armed: false,
         }
     }
 
@@ -104,8 +131,67 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
     /// that every other rank stops with [`BoundaryError::RankFailed`]
     /// instead of waiting.
     pub fn fail_step(&mut self) {
+        self.signal_failure();
+    }
+
+    fn signal_failure(&mut self) {
         let size = self.comm.size();
         let _ = self.comm.exchange(vec![vec![1u8]; size]);
+    }
+
+    /// Arms or disarms the failure signal on drop (see the field).
+    pub(crate) fn set_armed(&mut self, armed: bool) {
+        self.armed = armed;
+    }
+
+    /// Sets the domains' boxes, `None` if the decomposition has none.
+    pub(crate) fn set_domains(&mut self, domains: Option<Vec<([f64; D], [f64; D])>>) {
+        self.domains = domains.unwrap_or_default();
+    }
+
+    /// Whether the domains of ranks `a` and `b` lie within the halo's reach
+    /// of each other (across periodic axes too); true if the domains are unknown.
+    pub(crate) fn within_reach(&self, a: usize, b: usize) -> bool {
+        let (Some(da), Some(db)) = (self.domains.get(a), self.domains.get(b)) else { return true };
+        let mut d2 = 0.0;
+        for axis in 0..D {
+            let (mut a, mut b) = ((da.0[axis], da.1[axis]), (db.0[axis], db.1[axis]));
+            let period = self.periodic[axis].map(|(lo, hi)| {
+                // On a periodic axis the unbounded sides end at the period's ends.
+                let (lo, hi) = (to_f64(lo), to_f64(hi));
+                (a, b) = ((a.0.max(lo), a.1.min(hi)), (b.0.max(lo), b.1.min(hi)));
+                hi - lo
+            });
+            let gap = |shift: f64| (b.0 + shift - a.1).max(a.0 - b.1 - shift).max(0.0);
+            let g = period.map_or(gap(0.0), |p| gap(0.0).min(gap(p)).min(gap(-p)));
+            d2 += g * g;
+        }
+        d2 < self.reach * self.reach
+    }
+
+    /// [`BoundaryError::HaloBeyondNeighbour`] for the first domain narrower
+    /// than the reach along an axis on which another domain lies beyond it:
+    /// one with both sides cut, or one side on a periodic axis (the width
+    /// then taken to the period's end).
+    fn check_domains(&self) -> Result<(), BoundaryError> {
+        for (rank, (lo, hi)) in self.domains.iter().enumerate() {
+            for axis in 0..D {
+                let (mut a, mut b) = (lo[axis], hi[axis]);
+                match self.periodic[axis] {
+                    _ if a.is_finite() && b.is_finite() => {}
+                    Some((plo, phi)) if a.is_finite() || b.is_finite() => {
+                        a = a.max(to_f64(plo));
+                        b = b.min(to_f64(phi));
+                    }
+                    _ => continue,
+                }
+                let width = b - a;
+                if width < self.reach {
+                    return Err(BoundaryError::HaloBeyondNeighbour { rank, axis, width, reach: self.reach });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// One collective exchange of `payloads` (one per rank) behind a status
@@ -125,6 +211,8 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
         self.exchanges += 1;
         let received = self.comm.exchange(out).map_err(BoundaryError::Communication)?;
         if let Some(rank) = received.iter().position(|m| m.first() != Some(&0)) {
+            // Another rank's failure: this rank has nothing to signal.
+            self.armed = false;
             return Err(BoundaryError::RankFailed { rank });
         }
         Ok(received.into_iter().map(|mut m| m.split_off(1)).collect())
@@ -284,6 +372,8 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
         sys.ghosts_mut().clear();
         let boxes = self.boxes(sys)?;
         let h_all = boxes.iter().fold(T::zero(), |a, b| a.max(b.h));
+        self.reach = to_f64(self.support * h_all);
+        self.check_domains()?;
         let half = lit::<T>(0.5);
         self.sends.resize_with(size, Vec::new);
         self.sends.iter_mut().for_each(Vec::clear);

@@ -32,10 +32,33 @@
 //! other rank stops there with [`StepError::RankFailed`] naming it. No rank
 //! waits for ever.
 //!
+//! The same holds while [`Distributed::new`] builds the run: a rank whose
+//! own input fails there (a particle the integrator refuses, a scheme
+//! parameter) returns that error, and every other rank returns
+//! [`BoundaryError::RankFailed`] (inside [`Error::Config`]) at its next
+//! exchange.
+//!
+//! # Faults caught on every rank
+//! - more ranks than particles, or a decomposition that leaves a domain
+//!   empty: [`DecompError`](crate::decomp::DecompError) `TooFewParticles` or
+//!   `EmptyDomain`;
+//! - a domain narrower than the halo's reach, so that a halo would pass
+//!   through the neighbouring domain: [`BoundaryError::HaloBeyondNeighbour`];
+//! - a particle that moved in one step beyond the halo's reach of its
+//!   rank's domain (more than one domain away): [`StepError::Jumped`] on
+//!   its rank, [`StepError::RankFailed`] on the others.
+//!
+//! # Rebalancing
+//! With [`Distributed::with_rebalancing`], after every step the ranks
+//! compare their particle counts; when the largest count exceeds the mean
+//! by the threshold, the particles are decomposed again and move to their
+//! new owners (with leapfrog's kept rates, as in a migration). The result
+//! does not change by a bit: sums are in id order, whichever rank holds a
+//! particle.
+//!
 //! # Not yet
-//! Walls and dummy particles (periodic and open axes only), individual time
-//! steps, rebalancing during a run and the check that a particle moved at
-//! most into a neighbouring domain are not available in distributed runs.
+//! Walls and dummy particles (periodic and open axes only) and individual
+//! time steps are not available in distributed runs.
 
 mod codec;
 mod halo;
@@ -56,9 +79,12 @@ use nalgebra::SVector;
 /// One rank's part of a distributed run: its integrator (whose boundary is
 /// the rank's [`Halo`]) and the decomposition.
 #[derive(Debug)]
-pub struct Distributed<const D: usize, S, C, P, T: Real = f64> {
+pub struct Distributed<const D: usize, S, C: Communicator, P, T: Real = f64> {
     integ: Integrator<D, S, Halo<D, C, T>, T>,
     decomp: P,
+    /// Rebalance when the largest count over the mean exceeds this.
+    threshold: f64,
+    rebalances: u64,
 }
 
 /// Totals over all ranks.
@@ -101,6 +127,9 @@ where
         let (keep, payloads) = leaving(sys, &decomp, me, |w, _| w.u64(0));
         let received = halo.collective(payloads).map_err(|e| Error::Config(ConfigError::Boundary(e)))?;
         sys.retain_fluid(&keep);
+        // From here on a failure of this rank alone reaches the others
+        // through the halo's drop (see `Halo::set_armed`).
+        halo.set_armed(true);
         for (rank, m) in received.iter().enumerate() {
             let mut r = Reader::new(m, rank);
             while !r.is_done() {
@@ -108,8 +137,42 @@ where
                 sys.push_fluid(state, id);
             }
         }
-        let integ = Integrator::new(scheme, halo, time_step, sys)?.with_sum_order(SumOrder::ById, sys)?;
-        Ok(Self { integ, decomp })
+        halo.set_armed(false);
+        if let Some(rank) = halo.comm().first_failed(sys.is_empty())? {
+            return Err(crate::decomp::DecompError::EmptyDomain { rank }.into());
+        }
+        halo.set_domains(domain_boxes(&decomp));
+        halo.set_armed(true);
+        let mut integ = Integrator::new(scheme, halo, time_step, sys)?.with_sum_order(SumOrder::ById, sys)?;
+        integ.boundary_mut().set_armed(false);
+        Ok(Self { integ, decomp, threshold: f64::INFINITY, rebalances: 0 })
+    }
+
+    /// Rebalances the ranks after any step that leaves the largest particle
+    /// count above `threshold` times the mean (at least 1; infinite, the
+    /// default, never). One small all-gather per step compares the counts.
+    pub fn with_rebalancing(mut self, threshold: f64) -> Result<Self, ConfigError> {
+        if !(threshold >= 1.0) {
+            return Err(ConfigError::InvalidParameter {
+                name: "rebalancing threshold",
+                value: threshold,
+                requirement: "at least 1",
+            });
+        }
+        self.threshold = threshold;
+        Ok(self)
+    }
+
+    /// How each rank's integrator evaluates: threads inside every rank
+    /// (`Execution::Parallel` with the `rayon` feature), the same bits.
+    pub fn with_execution(mut self, exec: crate::parallel::Execution) -> Self {
+        self.integ = self.integ.with_execution(exec);
+        self
+    }
+
+    /// The rebalancings so far.
+    pub fn rebalances(&self) -> u64 {
+        self.rebalances
     }
 
     /// The rank's integrator.
@@ -135,13 +198,37 @@ where
     /// Collective: one step on every rank, at most `max_dt` long, then the
     /// particles that left this rank's domain move to their owners.
     pub fn step_at_most(&mut self, sys: &mut ParticleSystem<D, T>, max_dt: f64) -> Result<StepInfo, StepError> {
-        match self.integ.step_at_most(sys, max_dt) {
-            Ok(info) => {
-                self.migrate(sys, info.time)?;
-                Ok(info)
-            }
-            Err(e) => Err(self.failed(e)),
+        let done = self.integ.step_at_most(sys, max_dt).and_then(|info| {
+            self.migrate(sys, info.time)?;
+            self.rebalance_if_needed(sys, info.time)?;
+            Ok(info)
+        });
+        done.map_err(|e| self.failed(e))
+    }
+
+    /// Decomposes again and migrates if the counts are out of balance.
+    fn rebalance_if_needed(&mut self, sys: &mut ParticleSystem<D, T>, time: f64) -> Result<(), StepError> {
+        if self.threshold == f64::INFINITY {
+            return Ok(());
         }
+        let comm = self.integ.boundary_mut().comm();
+        let counts = comm.all_gather((sys.len() as u64).to_le_bytes().to_vec());
+        let counts = counts
+            .map_err(|source| StepError::Communication { source, time })?
+            .iter()
+            .map(|b| b.get(..8).and_then(|b| b.try_into().ok()).map_or(0, u64::from_le_bytes))
+            .collect::<Vec<_>>();
+        if crate::decomp::imbalance(&counts) <= self.threshold {
+            return Ok(());
+        }
+        let comm = self.integ.boundary_mut().comm();
+        self.decomp
+            .decompose(comm, sys.positions(), None)
+            .map_err(|source| StepError::Decomposition { source, time })?;
+        let boxes = domain_boxes(&self.decomp);
+        self.integ.boundary_mut().set_domains(boxes);
+        self.rebalances += 1;
+        self.migrate(sys, time)
     }
 
     /// Collective: steps until `t_end` (the last step shortened to land on it).
@@ -223,6 +310,13 @@ where
     /// Moves the particles that left this rank's domain to their owners.
     fn migrate(&mut self, sys: &mut ParticleSystem<D, T>, time: f64) -> Result<(), StepError> {
         let me = self.integ.boundary_mut().comm().rank();
+        let halo = self.integ.boundary_mut();
+        for (x, &id) in sys.positions().iter().zip(sys.ids()) {
+            let to = self.decomp.owner(x);
+            if to != me && !halo.within_reach(me, to) {
+                return Err(StepError::Jumped { id, from: me, to, time });
+            }
+        }
         let integ = &self.integ;
         let (keep, payloads) = leaving(sys, &self.decomp, me, |w, i| write_carried(w, integ.carried(i)));
         let received =
@@ -254,6 +348,11 @@ where
             }
         }
     }
+}
+
+/// Every domain's box, if the decomposition has boxes.
+fn domain_boxes<const D: usize, T: Real, P: Decomposition<D, T>>(decomp: &P) -> Option<Vec<([f64; D], [f64; D])>> {
+    (0..decomp.domains()).map(|r| decomp.bounds(r)).collect()
 }
 
 /// Which particles stay (by the decomposition), and for each rank the

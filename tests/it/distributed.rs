@@ -39,7 +39,8 @@ fn blast<const D: usize>(n: usize, drift: SVector<f64, D>, pick: impl Fn(u64) ->
     ParticleSystem::<D>::builder(gas)
         .positions(x)
         .velocities(vec![drift; len])
-        .masses(vec![dx.powi(D as i32); len])
+        // Not `powi`, whose rounding may differ between two inlined copies.
+        .masses(vec![(0..D).fold(1.0, |m, _| m * dx); len])
         .densities(vec![1.0; len])
         .pressures(p)
         .ids(ids)
@@ -129,11 +130,240 @@ fn a_2d_blast_with_minmod_per_axis_on_ranks_gives_the_same_bits() {
 
 #[test]
 fn a_3d_blast_on_one_to_four_ranks_gives_the_bits_of_one_process() {
-    check::<3, _>(LimitedGradient, 10, SVector::<f64, 3>::new(0.6, -0.4, 0.3), 10);
+    check::<3, _>(LimitedGradient, 14, SVector::<f64, 3>::new(0.6, -0.4, 0.3), 10);
 }
 
 #[test]
 fn a_1d_tube_on_one_to_four_ranks_gives_the_bits_of_one_process() {
     check::<1, _>(Weno5Minmod, 200, SVector::<f64, 1>::new(0.8), 40);
     check::<1, _>(NoLimiter, 120, SVector::<f64, 1>::new(-0.8), 40);
+}
+
+/// A 1D periodic gas at uniform pressure moving at `v`: `n` particles of
+/// equal mass, the left half of the box `contrast` times denser than the
+/// right (a moving contact); only the particles for which `pick(id)` holds.
+fn contact_1d(n: usize, contrast: f64, v: f64, pick: impl Fn(u64) -> bool) -> ParticleSystem<1> {
+    let gas = IdealGas::new(1.4).unwrap();
+    let left = ((n as f64) * contrast / (1.0 + contrast)).round() as usize;
+    let (dl, dr) = (0.5 / left as f64, 0.5 / (n - left) as f64);
+    let (mut x, mut rho, mut ids) = (Vec::new(), Vec::new(), Vec::new());
+    for id in 0..n {
+        if pick(id as u64) {
+            let xi = if id < left { (id as f64 + 0.5) * dl } else { 0.5 + ((id - left) as f64 + 0.5) * dr };
+            x.push(SVector::<f64, 1>::new(xi));
+            rho.push(if id < left { contrast } else { 1.0 });
+            ids.push(id as u64);
+        }
+    }
+    if x.is_empty() {
+        return ParticleSystem::empty(gas, SmoothingLength::Adaptive { eta: 1.2 }).unwrap();
+    }
+    let len = x.len();
+    ParticleSystem::<1>::builder(gas)
+        .positions(x)
+        .velocities(vec![SVector::<f64, 1>::new(v); len])
+        .masses(vec![0.5 / (n - left) as f64; len])
+        .densities(rho)
+        .pressures(vec![1.0; len])
+        .ids(ids)
+        .smoothing_rule(SmoothingLength::Adaptive { eta: 1.2 })
+        .build()
+        .unwrap()
+}
+
+/// The moving contact on the ranks of `comm` until `t_end`, rebalancing
+/// above `threshold`: rank 0's particles (sorted by id), the rebalancings,
+/// and the largest imbalance seen after a step.
+fn contact_run<C: Communicator>(comm: C, threshold: f64, t_end: f64) -> (Option<State<1>>, u64, f64) {
+    let (rank, size) = (comm.rank() as u64, comm.size() as u64);
+    let mut sys = contact_1d(240, 2.0, 1.0, |id| id % size == rank);
+    let mut run = Distributed::new(
+        ContactSph::<1>::with_limiter(Minmod),
+        halo::<1, C>(comm),
+        Orb::new(),
+        TimeStep::Cfl(0.3),
+        &mut sys,
+    )
+    .unwrap()
+    .with_rebalancing(threshold)
+    .unwrap();
+    let mut worst: f64 = 1.0;
+    while run.time() < t_end {
+        run.step_at_most(&mut sys, t_end - run.time()).unwrap();
+        worst = worst.max(run.totals(&sys).unwrap().imbalance);
+    }
+    (run.gather(&sys).unwrap(), run.rebalances(), worst)
+}
+
+#[test]
+fn rebalancing_keeps_the_counts_even_and_the_bits_unchanged() {
+    let t_end = 0.25;
+    let fixed = ThreadGroup::run(3, |comm| contact_run(comm, f64::INFINITY, t_end));
+    let rebalanced = ThreadGroup::run(3, |comm| contact_run(comm, 1.05, t_end));
+    let (fixed_state, never, drifted) = (fixed[0].0.clone().unwrap(), fixed[0].1, fixed[0].2);
+    let (state, rebalances, worst) = (rebalanced[0].0.clone().unwrap(), rebalanced[0].1, rebalanced[0].2);
+    println!(
+        "fixed domains: imbalance up to {drifted:.3}; rebalanced above 1.05: {rebalances} times, imbalance up to {worst:.3}"
+    );
+    assert_eq!(never, 0);
+    // The denser half drifts into the next domain: without rebalancing the
+    // counts part, with it they stay within the threshold.
+    assert!(drifted > 1.2, "the contact did not unbalance the ranks: {drifted}");
+    assert!(rebalances > 0 && worst <= 1.05, "{rebalances} rebalancings, imbalance {worst}");
+    assert!(rebalanced.iter().all(|r| r.1 == rebalances), "every rank rebalances together");
+    assert_eq!(differing(&fixed_state, &state), 0, "rebalancing changed the result");
+}
+
+#[test]
+fn a_domain_narrower_than_the_halo_is_the_same_error_on_every_rank() {
+    // 4 ranks on 8 particles: domains 0.25 wide, the quintic's reach 3h = 0.45.
+    let results = ThreadGroup::run(4, |comm| {
+        let (rank, size) = (comm.rank() as u64, comm.size() as u64);
+        let mut sys = blast::<1>(8, SVector::zeros(), |id| id % size == rank);
+        Distributed::new(
+            ContactSph::<1>::with_limiter(NoLimiter),
+            halo::<1, _>(comm),
+            Orb::new(),
+            TimeStep::Cfl(0.3),
+            &mut sys,
+        )
+        .err()
+    });
+    for e in &results {
+        let Some(Error::Config(ConfigError::Boundary(BoundaryError::HaloBeyondNeighbour { width, reach, .. }))) = e
+        else {
+            panic!("expected HaloBeyondNeighbour, got {e:?}")
+        };
+        assert!(width < reach);
+        assert_eq!(e, &results[0]);
+    }
+}
+
+#[test]
+fn a_particle_jumping_beyond_the_halo_stops_every_rank() {
+    // A fixed step of 0.3 at speed 1 carries every particle across more than
+    // one domain of 0.25.
+    let results = ThreadGroup::run(4, |comm| {
+        let (rank, size) = (comm.rank() as u64, comm.size() as u64);
+        let me = comm.rank();
+        let mut sys = contact_1d(200, 1.0, 1.0, |id| id % size == rank);
+        let mut run = Distributed::new(
+            ContactSph::<1>::with_limiter(NoLimiter),
+            halo::<1, _>(comm),
+            Orb::new(),
+            TimeStep::Fixed(0.3),
+            &mut sys,
+        )
+        .unwrap();
+        (me, run.step_at_most(&mut sys, f64::INFINITY).err())
+    });
+    for (me, e) in results {
+        match e {
+            Some(StepError::Jumped { from, to, .. }) => assert!(from == me && to != me),
+            other => panic!("rank {me}: expected Jumped, got {other:?}"),
+        }
+    }
+}
+
+/// A custom decomposition that gives every particle to rank 0.
+#[derive(Debug)]
+struct AllOnRankZero(usize);
+
+impl decomp::Decomposition<1> for AllOnRankZero {
+    fn name(&self) -> &'static str {
+        "all on rank 0"
+    }
+    fn decompose<C: Communicator>(
+        &mut self,
+        comm: &mut C,
+        _: &[SVector<f64, 1>],
+        _: Option<&[f64]>,
+    ) -> Result<(), decomp::DecompError> {
+        self.0 = comm.size();
+        Ok(())
+    }
+    fn owner(&self, _: &SVector<f64, 1>) -> usize {
+        0
+    }
+    fn domains(&self) -> usize {
+        self.0
+    }
+}
+
+#[test]
+fn an_empty_domain_and_too_many_ranks_are_errors_on_every_rank() {
+    let empty = ThreadGroup::run(3, |comm| {
+        let (rank, size) = (comm.rank() as u64, comm.size() as u64);
+        let mut sys = blast::<1>(60, SVector::zeros(), |id| id % size == rank);
+        let run = Distributed::new(
+            ContactSph::<1>::with_limiter(NoLimiter),
+            halo::<1, _>(comm),
+            AllOnRankZero(0),
+            TimeStep::Cfl(0.3),
+            &mut sys,
+        );
+        run.err()
+    });
+    assert!(
+        empty.iter().all(|e| *e == Some(Error::Decomposition(decomp::DecompError::EmptyDomain { rank: 1 }))),
+        "{empty:?}"
+    );
+    let too_many = ThreadGroup::run(4, |comm| {
+        let mut sys = blast::<1>(3, SVector::zeros(), |id| id as usize == comm.rank());
+        Distributed::new(
+            ContactSph::<1>::with_limiter(NoLimiter),
+            halo::<1, _>(comm),
+            Orb::new(),
+            TimeStep::Cfl(0.3),
+            &mut sys,
+        )
+        .err()
+    });
+    let want = Error::Decomposition(decomp::DecompError::TooFewParticles { ranks: 4, particles: 3 });
+    assert!(too_many.iter().all(|e| *e == Some(want.clone())), "{too_many:?}");
+}
+
+#[test]
+fn a_rank_failing_while_the_run_is_built_stops_every_rank() {
+    // Rank 1 alone asks for a negative CFL number; it fails inside
+    // `Distributed::new`, after the others have gone on to the halo exchange.
+    let results = ThreadGroup::run(3, |comm| {
+        let (rank, size) = (comm.rank() as u64, comm.size() as u64);
+        let mut sys = blast::<2>(12, SVector::zeros(), |id| id % size == rank);
+        let cfl = if rank == 1 { -0.3 } else { 0.3 };
+        Distributed::new(
+            ContactSph::<2>::with_limiter(NoLimiter),
+            halo::<2, _>(comm),
+            Orb::new(),
+            TimeStep::Cfl(cfl),
+            &mut sys,
+        )
+        .err()
+    });
+    assert!(
+        matches!(results[1], Some(Error::Config(ConfigError::InvalidParameter { name: "time step", .. }))),
+        "{:?}",
+        results[1]
+    );
+    for r in [0, 2] {
+        assert_eq!(results[r], Some(Error::Config(ConfigError::Boundary(BoundaryError::RankFailed { rank: 1 }))));
+    }
+}
+
+#[cfg(feature = "rayon")]
+#[test]
+fn threads_inside_every_rank_give_the_same_bits() {
+    let d = SVector::<f64, 2>::new(0.7, 0.3);
+    let reference = serial::<2, _>(LimitedGradient, 24, d, 10);
+    let results = ThreadGroup::run(2, |comm| {
+        let (rank, size) = (comm.rank() as u64, comm.size() as u64);
+        let mut sys = blast::<2>(24, d, |id| id % size == rank);
+        let scheme = ContactSph::<2>::with_limiter(LimitedGradient);
+        let mut run = Distributed::new(scheme, halo::<2, _>(comm), Orb::new(), TimeStep::Cfl(0.3), &mut sys)
+            .unwrap()
+            .with_execution(Execution::Parallel);
+        run.run_steps(&mut sys, 10).unwrap();
+        run.gather(&sys).unwrap()
+    });
+    assert_eq!(differing(&reference, results[0].as_ref().unwrap()), 0);
 }
