@@ -128,15 +128,18 @@ mod picture;
 mod scene_cli;
 
 use contact_sph::boundary::{BoxBoundary, Wall};
+use contact_sph::comm::ThreadGroup;
+use contact_sph::distributed::Halo;
 use contact_sph::nalgebra::SVector;
 use contact_sph::scene::multid::{Enclosure, PlanarLayout, Scene, gresho, noh, planar_tube, rest, sedov, square_test};
 use contact_sph::scene::radial::{GreshoScore, NohScore, SedovScore, azimuthal_samples, samples};
 use contact_sph::scene::square::{PressureWatch, inside_fraction};
+use contact_sph::scene::{DistributedOutcome, RunOutcome, simulate_distributed};
 use contact_sph::scene::{
     ErrorNorms, ExactSolution, Gresho, KH_SEED_AMPLITUDE, KernelChoice, Noh, RunConfig, Sedov, ShearLayer, Variant,
     kelvin_helmholtz, linear_growth_rate, mode_amplitude, simulate_observed,
 };
-use contact_sph::{Execution, Kernel, ParticleSystem, StepInfo, TimeStep};
+use contact_sph::{Execution, Kernel, ParticleSystem, StepInfo, SumOrder, TimeStep};
 use picture::{Panel, density_svg, radial_panel};
 use scene_cli::{BoundaryWord, Json, Options, SceneChoice, fail};
 use std::time::{Duration, Instant};
@@ -295,6 +298,7 @@ fn run<const D: usize>(o: &Options) {
         stepping: o.stepping,
         reconstruction: o.reconstruction,
         density: o.density,
+        sum_order: if o.by_id { SumOrder::ById } else { SumOrder::Storage },
         ..RunConfig::default()
     };
     // Open the outputs before the run, so that a path that cannot be written fails at once.
@@ -309,7 +313,17 @@ fn run<const D: usize>(o: &Options) {
     let Scene { name, boundary, t_end, exact, .. } = scene;
     let dt = TimeStep::Cfl(o.cfl);
     let mut progress = Progress::new(&name);
+    let mut spread = None;
     let result = match &o.vtk {
+        _ if o.ranks.is_some() => match distributed(o, sys, &boundary, t_end, dt, &cfg, &name) {
+            Some(Ok((outcome, d))) => {
+                spread = Some(d);
+                Ok(outcome)
+            }
+            Some(Err(e)) => Err(e),
+            // An MPI rank other than 0: rank 0 reports.
+            None => return,
+        },
         Some(dir) => simulate_to_vtk(sys, boundary, t_end, dt, &cfg, dir, &name, o.every, &mut progress),
         None => {
             let mut watch = |s: &ParticleSystem<D>, info: &StepInfo| {
@@ -355,7 +369,17 @@ fn run<const D: usize>(o: &Options) {
         .int("evaluations", outcome.evaluations)
         .text("timestep", if matches!(o.stepping, contact_sph::Stepping::Global) { "global" } else { "individual" })
         .num("wall_s", outcome.wall_s)
-        .num("ns_per_pair", outcome.wall_s / outcome.pair_solves as f64 * 1e9);
+        .num("ns_per_pair", outcome.wall_s / outcome.pair_solves as f64 * 1e9)
+        .text("sum_order", if o.by_id || o.ranks.is_some() { "id" } else { "storage" });
+    if let Some(d) = &spread {
+        json = json
+            .int("ranks", d.ranks as u64)
+            .text("comm", if o.mpi { "mpi" } else { "threads" })
+            .num("bytes_per_step", d.bytes_per_step)
+            .num("imbalance", d.imbalance)
+            .num("halo_fraction", d.halo_fraction)
+            .int("rebalances", d.rebalances);
+    }
 
     let gas = *sys.gas();
     let speed_ratio = |perp_only: bool| {
@@ -425,7 +449,7 @@ fn run<const D: usize>(o: &Options) {
             let (b2, s2) = b2.zip(s2).unwrap_or_else(|| fail("the square test is 2D only"));
             let bulk2 = SVector::<f64, 2>::new(bulk[0], bulk[1]);
             json = json.num("l1_rho", e.rho).num("p_dev_end", PressureWatch::deviation(sys, 2.5));
-            if o.vtk.is_none() {
+            if o.vtk.is_none() && o.ranks.is_none() {
                 json = json.num("max_p_dev_after_0_1", pressure.worst);
             }
             json = json.num("inside_fraction", inside_fraction(b2, s2, 2.5, bulk2, t_end));
@@ -461,6 +485,91 @@ fn run<const D: usize>(o: &Options) {
             .unwrap_or_else(|e| fail(&format!("cannot write {path}: {e}")));
     }
     println!("{}", json.line());
+}
+
+/// Runs the scene on `--ranks` ranks (`scene::simulate_distributed`): MPI's
+/// world with `--mpi`, else threads of this process, rank 0 holding every
+/// particle at the start. Rank 0's outcome (gathered in id order) and the
+/// run's figures; `None` on the other MPI ranks (an error there is printed
+/// and ends the process with status 2, as on rank 0).
+#[allow(clippy::type_complexity)]
+fn distributed<const D: usize>(
+    o: &Options,
+    sys: ParticleSystem<D>,
+    boundary: &BoxBoundary<D>,
+    t_end: f64,
+    dt: TimeStep,
+    cfg: &RunConfig,
+    name: &str,
+) -> Option<Result<(RunOutcome<D>, DistributedOutcome<D>), contact_sph::Error>> {
+    let ranks = o.ranks.expect("a distributed run has --ranks");
+    let run = |comm: &mut dyn contact_sph::comm::Communicator| -> Result<DistributedOutcome<D>, contact_sph::Error> {
+        let rank = comm.rank();
+        let share = if rank == 0 {
+            sys.clone()
+        } else {
+            ParticleSystem::empty(*sys.gas(), sys.smoothing_rule()).expect("the scene's gas and smoothing rule")
+        };
+        let halo = Halo::for_box(comm, boundary)?;
+        let mut progress = Progress::new(name);
+        let mut tick = |info: &StepInfo| {
+            if rank == 0 {
+                progress.tick(info);
+            }
+        };
+        simulate_distributed(halo, share, t_end, dt, cfg, o.rebalance, &mut tick)
+    };
+    let mine = if o.mpi { mpi_world(ranks, &run)? } else { first_error(ThreadGroup::run(ranks, |comm| run(comm))) };
+    Some(mine.map(|mut d| {
+        let outcome = d.outcome.take().expect("rank 0 gathers the outcome");
+        (outcome, d)
+    }))
+}
+
+/// Rank 0's result, or the first error that is a rank's own (not another
+/// rank's failure reported).
+fn first_error<R>(results: Vec<Result<R, contact_sph::Error>>) -> Result<R, contact_sph::Error> {
+    use contact_sph::{BoundaryError, ConfigError, Error, StepError};
+    let echo = |e: &Error| {
+        matches!(
+            e,
+            Error::Step(StepError::RankFailed { .. })
+                | Error::Step(StepError::Boundary { source: BoundaryError::RankFailed { .. }, .. })
+                | Error::Config(ConfigError::Boundary(BoundaryError::RankFailed { .. }))
+        )
+    };
+    let own = results.iter().position(|r| r.as_ref().is_err_and(|e| !echo(e)));
+    results.into_iter().nth(own.unwrap_or(0)).expect("at least one rank")
+}
+
+/// `run` on this process's rank of MPI's world (of `ranks` ranks): rank
+/// 0's result, `None` elsewhere.
+#[cfg(feature = "mpi")]
+fn mpi_world<R>(
+    ranks: usize,
+    run: &dyn Fn(&mut dyn contact_sph::comm::Communicator) -> Result<R, contact_sph::Error>,
+) -> Option<Result<R, contact_sph::Error>> {
+    use contact_sph::comm::Communicator;
+    let mut comm =
+        contact_sph::comm::MpiCommunicator::init_expecting(ranks).unwrap_or_else(|e| fail(&format!("--mpi: {e}")));
+    let rank = comm.rank();
+    let result = run(&mut comm);
+    if rank == 0 {
+        return Some(result);
+    }
+    if let Err(e) = result {
+        fail(&format!("rank {rank}: {e}"));
+    }
+    None
+}
+
+/// Without the `mpi` feature `--mpi` is refused when the flags are read.
+#[cfg(not(feature = "mpi"))]
+fn mpi_world<R>(
+    _: usize,
+    _: &dyn Fn(&mut dyn contact_sph::comm::Communicator) -> Result<R, contact_sph::Error>,
+) -> Option<Result<R, contact_sph::Error>> {
+    unreachable!("--mpi is refused without the mpi feature")
 }
 
 /// The profile panel of a scene: sod's density against x; sedov's and

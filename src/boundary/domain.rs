@@ -224,6 +224,19 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
         Ok(self)
     }
 
+    /// The interval $\[lo, hi)$ of `axis`, if it is periodic.
+    pub(crate) fn periodic_interval(&self, axis: usize) -> Option<(T, T)> {
+        match self.axes.get(axis) {
+            Some(AxisRule::Periodic { lo, hi }) => Some((*lo, *hi)),
+            _ => None,
+        }
+    }
+
+    /// Whether `axis` is closed at an end by a wall or dummy particles.
+    pub(crate) fn is_closed(&self, axis: usize) -> bool {
+        matches!(self.axes.get(axis), Some(AxisRule::Ends { .. }))
+    }
+
     /// The period of `axis`, if it is periodic.
     pub fn period(&self, axis: usize) -> Option<T> {
         match self.axes.get(axis) {

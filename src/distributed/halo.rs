@@ -94,6 +94,22 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
         }
     }
 
+    /// The halo of this rank of `comm` for a box boundary: its periodic
+    /// axes periodic, its open axes open; an axis closed by a wall or dummy
+    /// particles is [`BoundaryError::NotDistributed`].
+    pub fn for_box(comm: C, boundary: &crate::boundary::BoxBoundary<D, T>) -> Result<Self, BoundaryError> {
+        let mut halo = Self::new(comm);
+        for axis in 0..D {
+            if boundary.is_closed(axis) {
+                return Err(BoundaryError::NotDistributed { axis, boundary: boundary.name() });
+            }
+            if let Some((lo, hi)) = boundary.periodic_interval(axis) {
+                halo = halo.periodic(axis, lo, hi)?;
+            }
+        }
+        Ok(halo)
+    }
+
     /// Makes `axis` periodic on $\[lo, hi)$.
     pub fn periodic(mut self, axis: usize, lo: T, hi: T) -> Result<Self, BoundaryError> {
         if axis >= D {

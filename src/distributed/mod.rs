@@ -68,7 +68,7 @@ pub use halo::Halo;
 use crate::comm::Communicator;
 use crate::decomp::Decomposition;
 use crate::error::{BoundaryError, CommError, ConfigError, Error, StepError};
-use crate::integrator::{Integrator, RunStats, StepInfo, SumOrder, TimeStep};
+use crate::integrator::{Integrator, Observer, RunStats, StepInfo, SumOrder, TimeStep};
 use crate::particles::ParticleSystem;
 use crate::real::{Real, to_f64};
 use crate::scheme::{Rates, Scheme};
@@ -85,6 +85,7 @@ pub struct Distributed<const D: usize, S, C: Communicator, P, T: Real = f64> {
     /// Rebalance when the largest count over the mean exceeds this.
     threshold: f64,
     rebalances: u64,
+    step_limit: u64,
 }
 
 /// Totals over all ranks.
@@ -145,7 +146,7 @@ where
         halo.set_armed(true);
         let mut integ = Integrator::new(scheme, halo, time_step, sys)?.with_sum_order(SumOrder::ById, sys)?;
         integ.boundary_mut().set_armed(false);
-        Ok(Self { integ, decomp, threshold: f64::INFINITY, rebalances: 0 })
+        Ok(Self { integ, decomp, threshold: f64::INFINITY, rebalances: 0, step_limit: u64::MAX })
     }
 
     /// Rebalances the ranks after any step that leaves the largest particle
@@ -167,6 +168,24 @@ where
     /// (`Execution::Parallel` with the `rayon` feature), the same bits.
     pub fn with_execution(mut self, exec: crate::parallel::Execution) -> Self {
         self.integ = self.integ.with_execution(exec);
+        self
+    }
+
+    /// The time-stepping method of every rank (see [`Method`](crate::integrator::Method)).
+    pub fn with_method(mut self, method: crate::integrator::Method) -> Self {
+        self.integ = self.integ.with_method(method);
+        self
+    }
+
+    /// The energy variable of every rank (see [`EnergyVariable`](crate::integrator::EnergyVariable)).
+    pub fn with_energy(mut self, energy: crate::integrator::EnergyVariable) -> Self {
+        self.integ = self.integ.with_energy(energy);
+        self
+    }
+
+    /// Stops with [`StepError::StepLimit`] after `steps` steps short of the end time.
+    pub fn with_step_limit(mut self, steps: u64) -> Self {
+        self.step_limit = steps;
         self
     }
 
@@ -231,15 +250,28 @@ where
         self.migrate(sys, time)
     }
 
-    /// Collective: steps until `t_end` (the last step shortened to land on it).
-    pub fn run_until(&mut self, sys: &mut ParticleSystem<D, T>, t_end: f64) -> Result<RunStats, StepError> {
+    /// Collective: steps until `t_end` (the last step shortened to land on
+    /// it), calling `observer` after every step with this rank's part.
+    pub fn run_until<O: Observer<D, T>>(
+        &mut self,
+        sys: &mut ParticleSystem<D, T>,
+        t_end: f64,
+        observer: &mut O,
+    ) -> Result<RunStats, StepError> {
         let start = self.integ.stats();
         let tol = 1e-12 * t_end.abs().max(1e-300);
         if !(t_end.is_finite() && t_end >= self.time() - tol) {
             return Err(StepError::InvalidEndTime { t_end, time: self.time() });
         }
         while self.time() < t_end - tol {
-            self.step_at_most(sys, t_end - self.time())?;
+            // Every rank takes the same steps, so every rank stops here alike.
+            if self.integ.stats().steps - start.steps >= self.step_limit {
+                return Err(StepError::StepLimit { steps: self.step_limit, time: self.time(), t_end });
+            }
+            let info = self.step_at_most(sys, t_end - self.time())?;
+            observer
+                .observe(sys, &info)
+                .map_err(|source| self.failed(StepError::Output { source, time: info.time }))?;
         }
         let now = self.integ.stats();
         Ok(RunStats {
@@ -304,6 +336,17 @@ where
             }
         }
         out.sort_by_key(|p| p.0);
+        Ok(Some(out))
+    }
+
+    /// Collective: [`gather`](Self::gather) as a particle system on rank 0
+    /// (fluid only, in id order, with `sys`'s gas and smoothing rule).
+    pub fn gather_system(&mut self, sys: &ParticleSystem<D, T>) -> Result<Option<ParticleSystem<D, T>>, Error> {
+        let Some(all) = self.gather(sys)? else { return Ok(None) };
+        let mut out = ParticleSystem::empty(*sys.gas(), sys.smoothing_rule())?;
+        for (id, p) in all {
+            out.push_fluid(p, id);
+        }
         Ok(Some(out))
     }
 

@@ -397,7 +397,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
         b.want.extend((0..n).map(|i| {
             let r = Rates { signal: self.hier.reach[i].signal, ..self.hier.rate0[i] };
             let (num, den) = step_candidate((T::zero(), T::zero()), sys.h[i], sys.e[i], &r);
-            if den > T::zero() { to_f64(courant * num / den) } else { f64::INFINITY }
+            if den > T::zero() { to_f64(courant * (num / den)) } else { f64::INFINITY }
         }));
         b.levels.clear();
         b.levels.extend_from_slice(&self.hier.level);

@@ -40,7 +40,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                     let particles = self.rates.iter().zip(&sys.h[..n]).zip(&sys.e[..n]);
                     particles.fold((T::zero(), T::zero()), |acc, ((r, &h), &e)| step_candidate(acc, h, e, r))
                 };
-                if den > T::zero() { courant * num / den } else { T::zero() }
+                if den > T::zero() { courant * (num / den) } else { T::zero() }
             }
         };
         let dt = if to_f64(dt) > limit { lit(limit) } else { dt };
@@ -62,13 +62,24 @@ pub(super) struct ChunkSummary<T> {
 
 /// The running step candidate `(a, b)` with the smallest $a/b$ over the
 /// bounds with $b > 0$ (a smoothing length over a signal speed, or an energy
-/// over its rate of fall), updated with one more: compared by cross products
-/// ($h\\, b \< a\\, s$) so that only the final one is divided. In index order it
-/// keeps the first of equal ratios, so merging chunk candidates in chunk
-/// order gives the serial loop's choice.
+/// over its rate of fall), updated with one more. Compared by the quotients
+/// themselves (and equal quotients by $a$, then $b$), the choice is the
+/// minimum of one value per bound, whatever the order of the updates: so
+/// merging chunk candidates gives the serial loop's choice, and the
+/// smallest step over the ranks of a distributed run is the one-process
+/// step to the bit. (Cross products $h\, b \< a\, s$ would save the divisions
+/// but round differently from the quotients, so that two particles of
+/// equal quotient could win in one order and lose in another.)
 #[inline(always)]
 pub(super) fn cfl_min<T: Real>((a, b): (T, T), h: T, s: T) -> (T, T) {
-    if s > T::zero() && (b == T::zero() || h * b < a * s) { (h, s) } else { (a, b) }
+    if !(s > T::zero()) {
+        return (a, b);
+    }
+    if b == T::zero() {
+        return (h, s);
+    }
+    let (q, best) = (h / s, a / b);
+    if q < best || (q == best && (h < a || (h == a && s < b))) { (h, s) } else { (a, b) }
 }
 
 /// [`cfl_min`] with particle $i$'s two bounds of [`TimeStep::Cfl`]: the
@@ -108,11 +119,38 @@ mod tests {
         }
         assert!(serial.1 > 0.0);
         // The ties are real: every index i = 0 (mod 5) with a signal has
-        // h/s = 1/2 exactly, with different h and s; the first of them
-        // (index 5: h = 2.25, s = 4.5; index 0 has no signal) is kept.
+        // h/s = 1/2 exactly, with different h and s; the one of smallest h
+        // (index 35: h = 1, s = 2; index 0 has no signal) is kept.
         let best = serial.0 / serial.1;
         assert!(hs.iter().filter(|&&(h, s)| s > 0.0 && h / s == best).count() > 1);
-        assert_eq!(serial, hs[5]);
+        assert_eq!(serial, hs[35]);
+        // In any order: reversed, and interleaved as two ranks would hold them.
+        let reversed = hs.iter().rev().fold((0.0, 0.0), |acc, &(h, s)| cfl_min(acc, h, s));
+        let (even, odd): (Vec<_>, Vec<_>) = hs.iter().enumerate().partition(|(i, _)| i % 2 == 0);
+        let part =
+            |p: &[(usize, &(f64, f64))]| p.iter().rev().fold((0.0, 0.0), |acc, &(_, &(h, s))| cfl_min(acc, h, s));
+        let (a, b) = (part(&even), part(&odd));
+        assert_eq!(reversed, serial);
+        assert_eq!(cfl_min(b, a.0, a.1), serial);
+    }
+
+    /// Cross products and quotients disagree on some pairs: a candidate the
+    /// cross product ranks first has the larger quotient. The quotient
+    /// decides, in either order.
+    #[test]
+    fn the_quotient_decides_where_cross_products_round_the_other_way() {
+        let mut found = 0;
+        for i in 1..2000u32 {
+            let (h1, s1) = (1.0 + f64::from(i) * 1e-3, 3.0 + f64::from(i % 17) * 0.1);
+            let (h2, s2) = (h1 * (1.0 + f64::EPSILON), s1 * (1.0 + f64::EPSILON));
+            if (h1 * s2 < h2 * s1) != (h1 / s1 < h2 / s2) && h1 / s1 != h2 / s2 {
+                found += 1;
+                let want = if h1 / s1 < h2 / s2 { (h1, s1) } else { (h2, s2) };
+                assert_eq!(cfl_min(cfl_min((0.0, 0.0), h1, s1), h2, s2), want);
+                assert_eq!(cfl_min(cfl_min((0.0, 0.0), h2, s2), h1, s1), want);
+            }
+        }
+        assert!(found > 0, "no pair where the cross product ranks the other way");
     }
 
     /// The same through `step_candidate`, which the kicks and the serial pass

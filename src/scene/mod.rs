@@ -9,6 +9,7 @@ mod acoustic;
 pub mod analysis;
 pub mod cases;
 mod compare;
+mod distributed_run;
 mod exact;
 mod gresho;
 mod kelvin_helmholtz;
@@ -25,6 +26,7 @@ pub mod square;
 
 pub use acoustic::AcousticWave;
 pub use compare::{ErrorNorms, shock_position, total_variation};
+pub use distributed_run::{DistributedOutcome, simulate_distributed};
 pub use exact::{ExactProfile, ExactSolution, ExactState, PlanarRiemann};
 pub use gresho::Gresho;
 pub use kelvin_helmholtz::{

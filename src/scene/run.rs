@@ -389,7 +389,7 @@ pub fn simulate_observed<const D: usize, T: Real, B: BoundaryHandler<D, T>>(
     cfg: &RunConfig,
     observer: &mut dyn Observer<D, T>,
 ) -> Result<RunOutcome<D, T>, Error> {
-    /// The run, waiting for its kernel and limiter types.
+    /// The run, waiting for its scheme.
     struct Run<'a, const D: usize, T: Real, B> {
         sys: ParticleSystem<D, T>,
         boundary: B,
@@ -398,47 +398,71 @@ pub fn simulate_observed<const D: usize, T: Real, B: BoundaryHandler<D, T>>(
         cfg: &'a RunConfig,
         observer: &'a mut dyn Observer<D, T>,
     }
-    impl<const D: usize, T: Real, B: BoundaryHandler<D, T>> Run<'_, D, T, B> {
-        fn with_kernel<K: Kernel<D, T> + 'static>(self, kernel: K) -> Result<RunOutcome<D, T>, Error> {
-            let cfg = self.cfg;
-            match cfg.variant {
-                Variant::Sph | Variant::SphAv => {
-                    let mut s = StandardSph::<D, T, K>::new(kernel).with_form(cfg.sph_form);
-                    if cfg.variant == Variant::SphAv {
-                        s = s.with_viscosity(cfg.viscosity.cast())?;
-                    }
-                    if let Some(d) = cfg.density {
-                        s = s.with_density(d);
-                    }
-                    simulate_with_observer(s, self.boundary, self.sys, self.t_end, self.dt, cfg, self.observer)
-                }
-                Variant::Contact(l) => l.visit(WithLimiter { run: self, kernel }),
-            }
+    impl<const D: usize, T: Real, B: BoundaryHandler<D, T>> SchemeTask<D, T> for Run<'_, D, T, B> {
+        type Output = RunOutcome<D, T>;
+        fn run<S: Scheme<D, T>>(self, scheme: S) -> Result<RunOutcome<D, T>, Error> {
+            simulate_with_observer(scheme, self.boundary, self.sys, self.t_end, self.dt, self.cfg, self.observer)
         }
     }
-    struct WithLimiter<'a, const D: usize, T: Real, B, K> {
-        run: Run<'a, D, T, B>,
+    with_scheme(cfg, Run { sys, boundary, t_end, dt, cfg, observer })
+}
+
+/// What to do with the scheme a [`RunConfig`] names, once [`with_scheme`]
+/// has built it as a concrete type.
+pub(crate) trait SchemeTask<const D: usize, T: Real> {
+    /// What the task gives.
+    type Output;
+    /// Does the task with `scheme`.
+    fn run<S: Scheme<D, T>>(self, scheme: S) -> Result<Self::Output, Error>;
+}
+
+/// Builds the scheme `cfg` names (variant, kernel, limiter, weights,
+/// reconstruction, density) and hands it to `task`: one statically
+/// dispatched instantiation per choice.
+pub(crate) fn with_scheme<const D: usize, T: Real, W: SchemeTask<D, T>>(
+    cfg: &RunConfig,
+    task: W,
+) -> Result<W::Output, Error> {
+    fn with_kernel<const D: usize, T: Real, W: SchemeTask<D, T>, K: Kernel<D, T> + 'static>(
+        cfg: &RunConfig,
+        task: W,
         kernel: K,
+    ) -> Result<W::Output, Error> {
+        match cfg.variant {
+            Variant::Sph | Variant::SphAv => {
+                let mut s = StandardSph::<D, T, K>::new(kernel).with_form(cfg.sph_form);
+                if cfg.variant == Variant::SphAv {
+                    s = s.with_viscosity(cfg.viscosity.cast())?;
+                }
+                if let Some(d) = cfg.density {
+                    s = s.with_density(d);
+                }
+                task.run(s)
+            }
+            Variant::Contact(l) => l.visit(WithLimiter { task, kernel, cfg }),
+        }
     }
-    impl<const D: usize, T: Real, B: BoundaryHandler<D, T>, K: Kernel<D, T>> LimiterVisitor<D, T>
-        for WithLimiter<'_, D, T, B, K>
-    {
-        type Output = Result<RunOutcome<D, T>, Error>;
+    struct WithLimiter<'a, W, K> {
+        task: W,
+        kernel: K,
+        cfg: &'a RunConfig,
+    }
+    impl<const D: usize, T: Real, W: SchemeTask<D, T>, K: Kernel<D, T>> LimiterVisitor<D, T> for WithLimiter<'_, W, K> {
+        type Output = Result<W::Output, Error>;
         fn visit<L: Limiter<D, T>>(self, limiter: L) -> Self::Output {
-            let Run { sys, boundary, t_end, dt, cfg, observer } = self.run;
+            let cfg = self.cfg;
             let s = ContactSph::new(self.kernel, ExactRiemannSolver::new(), limiter, cfg.weights.cast())?
                 .with_reconstruction(cfg.reconstruction);
             let s = match cfg.density {
                 Some(d) => s.with_density(d),
                 None => s,
             };
-            simulate_with_observer(s, boundary, sys, t_end, dt, cfg, observer)
+            self.task.run(s)
         }
     }
-    let run = Run { sys, boundary, t_end, dt, cfg, observer };
     match cfg.kernel {
-        KernelChoice::Quintic => run.with_kernel(Quintic),
-        KernelChoice::Cubic => run.with_kernel(CubicSpline),
+        KernelChoice::Quintic => with_kernel(cfg, task, Quintic),
+        KernelChoice::Cubic => with_kernel(cfg, task, CubicSpline),
     }
 }
 

@@ -367,3 +367,37 @@ fn threads_inside_every_rank_give_the_same_bits() {
     });
     assert_eq!(differing(&reference, results[0].as_ref().unwrap()), 0);
 }
+
+/// The 2D Sedov scene (every particle on rank 0 at the start, the blast
+/// where the four domains meet): after 12 steps on 4 ranks, the bits of one
+/// process. It caught the time step's tie between bounds of equal quotient
+/// (`cfl_min`), which one process and several ranks used to break apart.
+#[test]
+fn the_2d_sedov_scene_on_four_ranks_gives_the_bits_of_one_process() {
+    use contact_sph::scene::lattice::LatticeKind;
+    let scene =
+        scene::multid::sedov::<2>(5.0 / 3.0, LatticeKind::Square, 32.0, 1.2, 1.0, 1.0, 1e-6, 2.5 / 32.0).unwrap();
+    let sys0 = scene.build().unwrap();
+    let steps = 12;
+    let mut sys = sys0.clone();
+    let b = boundary::Periodic::cube(SVector::zeros(), SVector::repeat(1.0)).unwrap();
+    let mut integ = Integrator::new(ContactSph::<2>::with_limiter(LimitedGradient), b, TimeStep::Cfl(0.8), &mut sys)
+        .unwrap()
+        .with_sum_order(SumOrder::ById, &mut sys)
+        .unwrap();
+    integ.run_steps(&mut sys, steps, &mut ()).unwrap();
+    let mut reference: State<2> = (0..sys.len()).map(|i| (sys.ids()[i], sys.particle(i))).collect();
+    reference.sort_by_key(|p| p.0);
+    let results = ThreadGroup::run(4, |comm| {
+        let mut sys = if comm.rank() == 0 {
+            sys0.clone()
+        } else {
+            ParticleSystem::empty(*sys0.gas(), sys0.smoothing_rule()).unwrap()
+        };
+        let scheme = ContactSph::<2>::with_limiter(LimitedGradient);
+        let mut run = Distributed::new(scheme, halo::<2, _>(comm), Orb::new(), TimeStep::Cfl(0.8), &mut sys).unwrap();
+        run.run_steps(&mut sys, steps).unwrap();
+        run.gather(&sys).unwrap()
+    });
+    assert_eq!(differing(&reference, results[0].as_ref().unwrap()), 0);
+}
