@@ -65,7 +65,19 @@
 //! - `--width W` (sod's transverse period), `--bulk VX,VY[,VZ]` (a uniform
 //!   velocity added to the scene and to its exact solution), `--jitter F`
 //!   and `--seed S` (each particle displaced by up to F spacings per axis)
-//! - `--threads` (`Execution::Parallel`, all cores with the `rayon` feature)
+//! - `--threads` (`Execution::Parallel`, all cores with the `rayon` feature;
+//!   in a distributed run, threads inside every rank)
+//! - `--ranks N`: a distributed run (`scene::simulate_distributed`) on N
+//!   ranks, threads of this process; with `--mpi` (feature `mpi`) the ranks
+//!   of the MPI job (`mpirun -np N ... --mpi --ranks N`; another world size
+//!   is an error). Rank 0 holds every particle at the start, writes the CSV
+//!   (gathered, rows by id) and the JSON line. Periodic and open
+//!   boundaries only; global steps only; not with `--vtk`
+//! - `--rebalance X` (with `--ranks`): decompose again whenever the largest
+//!   rank holds more than X times the mean
+//! - `--sum-order storage|id` (default storage): `id` sums every particle's
+//!   terms in id order, as a distributed run does, so the CSV of a
+//!   one-process run equals a distributed run's byte for byte
 //! - `--out FILE.csv`: the final fluid, `output::write_csv` (header
 //!   `x,y[,z],rho,vx,vy[,vz],p,e,m,h`, rows by particle id)
 //! - `--vtk DIR --every K`: `output::vtk::VtkSeries` (feature `vtk`):
@@ -88,7 +100,12 @@
 //! `T42-2d`), `dim`, `lattice`, `limiter`, `kernel`, `h_factor`, `reconstruction`, `boundary`,
 //! `n` (per unit length), `n_particles` (fluid), `t_end`, `steps`,
 //! `pair_solves`, `updates` (particle updates), `evaluations`, `timestep`, `wall_s` (the time stepping alone), `ns_per_pair`
-//! (`wall_s / pair_solves` in ns) and the scene's metrics:
+//! (`wall_s / pair_solves` in ns), `sum_order`, for a distributed run `ranks`,
+//! `comm` (threads or mpi), `bytes_per_step` and `exchanges_per_step` (all
+//! ranks together), `imbalance` (largest rank over the mean, at the end),
+//! `halo_fraction` (halo copies over owned particles) and `rebalances`
+//! (its `pair_solves` sums the ranks', a pair across two ranks counted on
+//! both), and the scene's metrics:
 //! - sod: `case`, `l1_rho`, `l1_v` (mean $|v - v\_{exact}|$), `l1_p` against
 //!   the exact planar solution over the particles whose $x$ lies in the 1D
 //!   tool's window (the domain inset by 10 % of its length at each end,
@@ -376,6 +393,7 @@ fn run<const D: usize>(o: &Options) {
             .int("ranks", d.ranks as u64)
             .text("comm", if o.mpi { "mpi" } else { "threads" })
             .num("bytes_per_step", d.bytes_per_step)
+            .num("exchanges_per_step", d.exchanges_per_step)
             .num("imbalance", d.imbalance)
             .num("halo_fraction", d.halo_fraction)
             .int("rebalances", d.rebalances);

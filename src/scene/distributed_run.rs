@@ -25,6 +25,8 @@ pub struct DistributedOutcome<const D: usize, T: Real = f64> {
     /// Bytes all ranks sent to one another per step (halo exchanges,
     /// migrations and rebalancings), over the run.
     pub bytes_per_step: f64,
+    /// Collective exchanges per step (each a message to every other rank).
+    pub exchanges_per_step: f64,
     /// The largest particle count of a rank over the mean, at the end.
     pub imbalance: f64,
     /// The halo copies held by all ranks over the particles they own, at the end.
@@ -89,12 +91,13 @@ pub fn simulate_distributed<const D: usize, T: Real, C: Communicator>(
                 .with_step_limit(cfg.max_steps.unwrap_or(u64::MAX))
                 .with_rebalancing(rebalance)?;
             let initial = run.gather_system(&sys)?;
-            let sent_before = run.halo().bytes_sent();
+            let (sent_before, exchanges_before) = (run.halo().bytes_sent(), run.halo().exchanges());
             let start = Instant::now();
             let mut watch = |_: &ParticleSystem<D, T>, info: &StepInfo| progress(info);
             let stats = run.run_until(&mut sys, t_end, &mut watch)?;
             let wall_s = start.elapsed().as_secs_f64();
             let sent = run.halo().bytes_sent() - sent_before;
+            let exchanges = run.halo().exchanges() - exchanges_before;
             let remote = run.halo().remote_count() as u64;
             let comm = run.halo().comm();
             let ranks = comm.size();
@@ -118,6 +121,7 @@ pub fn simulate_distributed<const D: usize, T: Real, C: Communicator>(
                 outcome,
                 ranks,
                 bytes_per_step: bytes as f64 / stats.steps.max(1) as f64,
+                exchanges_per_step: exchanges as f64 / stats.steps.max(1) as f64,
                 imbalance: totals.imbalance,
                 halo_fraction: halo_copies as f64 / totals.particles.max(1) as f64,
                 rebalances: run.rebalances(),
