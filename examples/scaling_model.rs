@@ -13,8 +13,8 @@
 //! $\eta = 1.2$ on uniform gas, 5.4 measured on the 3D Sedov blast, whose
 //! hot centre raises the largest h a rank's halo test uses) of the cube: $H(n) = (L + 2d)^3 - L^3$ copies (the box
 //! test of `distributed::Halo`, corners included). One step costs
-//! $$T\_P = n\\, t\_{pp} \big(1 + \kappa\\, H(n)/n\big)
-//!   + E \big((P - 1)\\, \alpha + b\\, H(n) / \beta\big),$$
+//! $$T\_P = n\\, t\_{pp} \big(1 + \kappa\\, H(n)/n\big) +
+//!   E \big((P - 1)\\, \alpha + b\\, H(n) / \beta\big),$$
 //! the first term the particle work (`--t-pp` a particle-step on one core,
 //! $\kappa$ = `--duplicate` the fraction of a copy's pair work done again on
 //! the receiving rank: its pairs with the rank's own particles, evaluated
