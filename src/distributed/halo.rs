@@ -70,7 +70,7 @@ impl<const D: usize, C: Communicator, T: Real> Drop for Halo<D, C, T> {
     fn drop(&mut self) {
         if self.armed {
             self.armed = false;
-            self.signal_failure();
+            self.fail_step();
         }
     }
 }
@@ -147,10 +147,6 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
     /// that every other rank stops with [`BoundaryError::RankFailed`]
     /// instead of waiting.
     pub fn fail_step(&mut self) {
-        self.signal_failure();
-    }
-
-    fn signal_failure(&mut self) {
         let size = self.comm.size();
         let _ = self.comm.exchange(vec![vec![1u8]; size]);
     }

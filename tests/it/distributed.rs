@@ -220,14 +220,7 @@ fn a_domain_narrower_than_the_halo_is_the_same_error_on_every_rank() {
     let results = ThreadGroup::run(4, |comm| {
         let (rank, size) = (comm.rank() as u64, comm.size() as u64);
         let mut sys = blast::<1>(8, SVector::zeros(), |id| id % size == rank);
-        Distributed::new(
-            ContactSph::<1>::with_limiter(NoLimiter),
-            halo::<1, _>(comm),
-            Orb::new(),
-            TimeStep::Cfl(0.3),
-            &mut sys,
-        )
-        .err()
+        build_error(comm, &mut sys)
     });
     for e in &results {
         let Some(Error::Config(ConfigError::Boundary(BoundaryError::HaloBeyondNeighbour { width, reach, .. }))) = e
@@ -263,6 +256,12 @@ fn a_particle_jumping_beyond_the_halo_stops_every_rank() {
             other => panic!("rank {me}: expected Jumped, got {other:?}"),
         }
     }
+}
+
+/// The error, if any, of building a first-order 1D run of `sys` on `comm`'s ranks.
+fn build_error<C: Communicator>(comm: C, sys: &mut ParticleSystem<1>) -> Option<Error> {
+    let scheme = ContactSph::<1>::with_limiter(NoLimiter);
+    Distributed::new(scheme, halo::<1, _>(comm), Orb::new(), TimeStep::Cfl(0.3), sys).err()
 }
 
 /// A custom decomposition that gives every particle to rank 0.
@@ -310,14 +309,7 @@ fn an_empty_domain_and_too_many_ranks_are_errors_on_every_rank() {
     );
     let too_many = ThreadGroup::run(4, |comm| {
         let mut sys = blast::<1>(3, SVector::zeros(), |id| id as usize == comm.rank());
-        Distributed::new(
-            ContactSph::<1>::with_limiter(NoLimiter),
-            halo::<1, _>(comm),
-            Orb::new(),
-            TimeStep::Cfl(0.3),
-            &mut sys,
-        )
-        .err()
+        build_error(comm, &mut sys)
     });
     let want = Error::Decomposition(decomp::DecompError::TooFewParticles { ranks: 4, particles: 3 });
     assert!(too_many.iter().all(|e| *e == Some(want.clone())), "{too_many:?}");
