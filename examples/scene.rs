@@ -71,8 +71,8 @@
 //!   ranks, threads of this process; with `--mpi` (feature `mpi`) the ranks
 //!   of the MPI job (`mpirun -np N ... --mpi --ranks N`; another world size
 //!   is an error). Rank 0 holds every particle at the start, writes the CSV
-//!   (gathered, rows by id) and the JSON line. Periodic and open
-//!   boundaries only; global steps only; not with `--vtk`
+//!   (gathered, rows by id) and the JSON line. Every boundary (periodic,
+//!   walls, dummy particles); global steps only
 //! - `--rebalance X` (with `--ranks`): decompose again whenever the largest
 //!   rank holds more than X times the mean
 //! - `--sum-order storage|id` (default storage): `id` sums every particle's
@@ -82,7 +82,9 @@
 //!   `x,y[,z],rho,vx,vy[,vz],p,e,m,h`, rows by particle id)
 //! - `--vtk DIR --every K`: `output::vtk::VtkSeries` (feature `vtk`):
 //!   `DIR/NAME_NNNNN.vtu` at $t = 0$, every K steps (default 10) and at the
-//!   end, indexed by `DIR/NAME.pvd`
+//!   end, indexed by `DIR/NAME.pvd`; with `--ranks` every rank writes its
+//!   own particles, `DIR/NAME_NNNNN_rRRRR.vtu`, and rank 0 the master files
+//!   `DIR/NAME_NNNNN.pvtu` (`VtkSeries::pieces`) that ParaView opens
 //! - `--svg FILE.svg` (2D only): the particles coloured by density, and
 //!   beneath them every particle against the exact solution: sod's density
 //!   against $x$, sedov's and noh's density against the radius, gresho's
@@ -145,9 +147,9 @@ mod picture;
 mod scene_cli;
 
 use contact_sph::boundary::{BoxBoundary, Wall};
-use contact_sph::comm::ThreadGroup;
 use contact_sph::distributed::Halo;
 use contact_sph::nalgebra::SVector;
+use contact_sph::output::OutputError;
 use contact_sph::scene::multid::{Enclosure, PlanarLayout, Scene, gresho, noh, planar_tube, rest, sedov, square_test};
 use contact_sph::scene::radial::{GreshoScore, NohScore, SedovScore, azimuthal_samples, samples};
 use contact_sph::scene::square::{PressureWatch, inside_fraction};
@@ -331,8 +333,8 @@ fn run<const D: usize>(o: &Options) {
     let dt = TimeStep::Cfl(o.cfl);
     let mut progress = Progress::new(&name);
     let mut spread = None;
-    let result = match &o.vtk {
-        _ if o.ranks.is_some() => match distributed(o, sys, &boundary, t_end, dt, &cfg, &name) {
+    let result = if o.ranks.is_some() {
+        match distributed(o, sys, &boundary, t_end, dt, &cfg, &name) {
             Some(Ok((outcome, d))) => {
                 spread = Some(d);
                 Ok(outcome)
@@ -340,18 +342,13 @@ fn run<const D: usize>(o: &Options) {
             Some(Err(e)) => Err(e),
             // An MPI rank other than 0: rank 0 reports.
             None => return,
-        },
-        Some(dir) => simulate_to_vtk(sys, boundary, t_end, dt, &cfg, dir, &name, o.every, &mut progress),
-        None => {
-            let mut watch = |s: &ParticleSystem<D>, info: &StepInfo| {
-                progress.tick(info);
-                if is_square {
-                    // PressureWatch never fails.
-                    let _ = contact_sph::Observer::observe(&mut pressure, s, info);
-                }
-            };
-            simulate_observed(sys, boundary, t_end, dt, &cfg, &mut watch)
         }
+    } else {
+        open_series(o, &name, None, &sys).and_then(|vtk| {
+            let pressure = if is_square { Some(&mut pressure) } else { None };
+            let mut watch = Watch { progress: Some(&mut progress), pressure, vtk, every: o.every, t_end };
+            simulate_observed(sys, boundary, t_end, dt, &cfg, &mut watch)
+        })
     };
     let outcome = result.unwrap_or_else(|e| fail(&e.to_string()));
     eprintln!("{name}: done, {} steps to t = {t_end} in {:.3} s", outcome.steps, outcome.wall_s);
@@ -467,7 +464,7 @@ fn run<const D: usize>(o: &Options) {
             let (b2, s2) = b2.zip(s2).unwrap_or_else(|| fail("the square test is 2D only"));
             let bulk2 = SVector::<f64, 2>::new(bulk[0], bulk[1]);
             json = json.num("l1_rho", e.rho).num("p_dev_end", PressureWatch::deviation(sys, 2.5));
-            if o.vtk.is_none() && o.ranks.is_none() {
+            if o.ranks.is_none() {
                 json = json.num("max_p_dev_after_0_1", pressure.worst);
             }
             json = json.num("inside_fraction", inside_fraction(b2, s2, 2.5, bulk2, t_end));
@@ -507,9 +504,9 @@ fn run<const D: usize>(o: &Options) {
 
 /// Runs the scene on `--ranks` ranks (`scene::simulate_distributed`): MPI's
 /// world with `--mpi`, else threads of this process, rank 0 holding every
-/// particle at the start. Rank 0's outcome (gathered in id order) and the
-/// run's figures; `None` on the other MPI ranks (an error there is printed
-/// and ends the process with status 2, as on rank 0).
+/// particle at the start; with `--vtk` every rank writes its pieces. Rank
+/// 0's outcome (gathered in id order) and the run's figures; `None` on the
+/// other MPI ranks.
 #[allow(clippy::type_complexity)]
 fn distributed<const D: usize>(
     o: &Options,
@@ -520,74 +517,25 @@ fn distributed<const D: usize>(
     cfg: &RunConfig,
     name: &str,
 ) -> Option<Result<(RunOutcome<D>, DistributedOutcome<D>), contact_sph::Error>> {
-    let ranks = o.ranks.expect("a distributed run has --ranks");
     let run = |comm: &mut dyn contact_sph::comm::Communicator| -> Result<DistributedOutcome<D>, contact_sph::Error> {
-        let rank = comm.rank();
+        let (rank, size) = (comm.rank(), comm.size());
         let share = if rank == 0 {
             sys.clone()
         } else {
             ParticleSystem::empty(*sys.gas(), sys.smoothing_rule()).expect("the scene's gas and smoothing rule")
         };
-        let halo = Halo::for_box(comm, boundary)?;
+        let vtk = open_series(o, name, Some((rank, size)), &share)?;
         let mut progress = Progress::new(name);
-        let mut tick = |info: &StepInfo| {
-            if rank == 0 {
-                progress.tick(info);
-            }
-        };
-        simulate_distributed(halo, share, t_end, dt, cfg, o.rebalance, &mut tick)
+        let progress = if rank == 0 { Some(&mut progress) } else { None };
+        let mut watch = Watch { progress, pressure: None, vtk, every: o.every, t_end };
+        let halo = Halo::for_box(comm, boundary)?;
+        simulate_distributed(halo, share, t_end, dt, cfg, o.rebalance, &mut watch)
     };
-    let mine = if o.mpi { mpi_world(ranks, &run)? } else { first_error(ThreadGroup::run(ranks, |comm| run(comm))) };
-    Some(mine.map(|mut d| {
+    let ranks = scene_cli::ranks::Ranks { ranks: o.ranks, mpi: o.mpi, by_id: o.by_id, rebalance: o.rebalance };
+    Some(ranks.run(&run)?.map(|mut d| {
         let outcome = d.outcome.take().expect("rank 0 gathers the outcome");
         (outcome, d)
     }))
-}
-
-/// Rank 0's result, or the first error that is a rank's own (not another
-/// rank's failure reported).
-fn first_error<R>(results: Vec<Result<R, contact_sph::Error>>) -> Result<R, contact_sph::Error> {
-    use contact_sph::{BoundaryError, ConfigError, Error, StepError};
-    let echo = |e: &Error| {
-        matches!(
-            e,
-            Error::Step(StepError::RankFailed { .. })
-                | Error::Step(StepError::Boundary { source: BoundaryError::RankFailed { .. }, .. })
-                | Error::Config(ConfigError::Boundary(BoundaryError::RankFailed { .. }))
-        )
-    };
-    let own = results.iter().position(|r| r.as_ref().is_err_and(|e| !echo(e)));
-    results.into_iter().nth(own.unwrap_or(0)).expect("at least one rank")
-}
-
-/// `run` on this process's rank of MPI's world (of `ranks` ranks): rank
-/// 0's result, `None` elsewhere.
-#[cfg(feature = "mpi")]
-fn mpi_world<R>(
-    ranks: usize,
-    run: &dyn Fn(&mut dyn contact_sph::comm::Communicator) -> Result<R, contact_sph::Error>,
-) -> Option<Result<R, contact_sph::Error>> {
-    use contact_sph::comm::Communicator;
-    let mut comm =
-        contact_sph::comm::MpiCommunicator::init_expecting(ranks).unwrap_or_else(|e| fail(&format!("--mpi: {e}")));
-    let rank = comm.rank();
-    let result = run(&mut comm);
-    if rank == 0 {
-        return Some(result);
-    }
-    if let Err(e) = result {
-        fail(&format!("rank {rank}: {e}"));
-    }
-    None
-}
-
-/// Without the `mpi` feature `--mpi` is refused when the flags are read.
-#[cfg(not(feature = "mpi"))]
-fn mpi_world<R>(
-    _: usize,
-    _: &dyn Fn(&mut dyn contact_sph::comm::Communicator) -> Result<R, contact_sph::Error>,
-) -> Option<Result<R, contact_sph::Error>> {
-    unreachable!("--mpi is refused without the mpi feature")
 }
 
 /// The profile panel of a scene: sod's density against x; sedov's and
@@ -668,57 +616,72 @@ fn box_of<const D: usize>(o: &Options, sys: &ParticleSystem<D>) -> ((f64, f64), 
     ((x.0 - pad, y.0 - pad), (x.1 + pad, y.1 + pad))
 }
 
-/// Runs the scene as `simulate` does with a VTK series as its observer
-/// (feature `vtk`): `dir/name_NNNNN.vtu` at the start, every `every` steps
-/// and at the end, indexed by `dir/name.pvd`.
-#[cfg(feature = "vtk")]
-#[allow(clippy::too_many_arguments)]
-fn simulate_to_vtk<const D: usize>(
-    sys: ParticleSystem<D>,
-    boundary: BoxBoundary<D>,
-    t_end: f64,
-    dt: TimeStep,
-    cfg: &RunConfig,
-    dir: &str,
-    name: &str,
+/// What a run reports as it goes: progress (on rank 0), the square test's
+/// pressure, and VTK snapshots every `every` steps and at the end.
+struct Watch<'a> {
+    progress: Option<&'a mut Progress>,
+    pressure: Option<&'a mut PressureWatch>,
+    vtk: Option<Series>,
     every: u64,
-    progress: &mut Progress,
-) -> Result<contact_sph::scene::RunOutcome<D>, contact_sph::Error> {
-    use contact_sph::output::OutputError;
-    use contact_sph::output::vtk::VtkSeries;
+    t_end: f64,
+}
 
-    struct Watch<'a> {
-        series: VtkSeries,
-        progress: &'a mut Progress,
-    }
-    impl<const D: usize> contact_sph::Observer<D> for Watch<'_> {
-        fn observe(&mut self, sys: &ParticleSystem<D>, info: &StepInfo) -> Result<(), OutputError> {
-            self.progress.tick(info);
-            self.series.observe(sys, info)
+impl<const D: usize> contact_sph::Observer<D> for Watch<'_> {
+    fn observe(&mut self, sys: &ParticleSystem<D>, info: &StepInfo) -> Result<(), OutputError> {
+        if let Some(p) = self.progress.as_deref_mut() {
+            p.tick(info);
+        }
+        if let Some(p) = self.pressure.as_deref_mut() {
+            p.observe(sys, info)?;
+        }
+        let last = info.time >= self.t_end * (1.0 - 1e-12);
+        match &mut self.vtk {
+            Some(series) if last || info.step.is_multiple_of(self.every) => series.write(sys, info.time),
+            _ => Ok(()),
         }
     }
-    let mut watch = Watch { series: VtkSeries::new(dir, name, every)?, progress };
-    watch.series.write(&sys, 0.0)?;
-    let out = contact_sph::scene::simulate_observed(sys, boundary, t_end, dt, cfg, &mut watch)?;
-    if !out.steps.is_multiple_of(every) {
-        watch.series.write(&out.system, t_end)?;
-    }
-    Ok(out)
 }
+
+/// The `--vtk` series (`None` without the flag) with its first snapshot,
+/// `sys` at $t = 0$: one process's, or with `piece` (rank, ranks) this
+/// rank's pieces (`output::vtk::VtkSeries::pieces`).
+#[cfg(feature = "vtk")]
+fn open_series<const D: usize>(
+    o: &Options,
+    name: &str,
+    piece: Option<(usize, usize)>,
+    sys: &ParticleSystem<D>,
+) -> Result<Option<Series>, contact_sph::Error> {
+    let Some(dir) = &o.vtk else { return Ok(None) };
+    let mut series = match piece {
+        None => Series::new(dir, name, o.every)?,
+        Some((rank, ranks)) => Series::pieces(dir, name, o.every, rank, ranks)?,
+    };
+    series.write(sys, 0.0)?;
+    Ok(Some(series))
+}
+
+#[cfg(feature = "vtk")]
+type Series = contact_sph::output::vtk::VtkSeries;
 
 /// Without the `vtk` feature `--vtk` is refused when the flags are read.
 #[cfg(not(feature = "vtk"))]
-#[allow(clippy::too_many_arguments)]
-fn simulate_to_vtk<const D: usize>(
-    _: ParticleSystem<D>,
-    _: BoxBoundary<D>,
-    _: f64,
-    _: TimeStep,
-    _: &RunConfig,
+fn open_series<const D: usize>(
+    _: &Options,
     _: &str,
-    _: &str,
-    _: u64,
-    _: &mut Progress,
-) -> Result<contact_sph::scene::RunOutcome<D>, contact_sph::Error> {
-    unreachable!("--vtk is refused without the vtk feature")
+    _: Option<(usize, usize)>,
+    _: &ParticleSystem<D>,
+) -> Result<Option<Series>, contact_sph::Error> {
+    Ok(None)
+}
+
+/// No series without the `vtk` feature.
+#[cfg(not(feature = "vtk"))]
+enum Series {}
+
+#[cfg(not(feature = "vtk"))]
+impl Series {
+    fn write<const D: usize>(&mut self, _: &ParticleSystem<D>, _: f64) -> Result<(), OutputError> {
+        match *self {}
+    }
 }

@@ -24,6 +24,17 @@
 //! - `--boundary none|dummy|wall|periodic` (WC has its walls)
 //! - `--threads` (all cores, with the `rayon` feature)
 //! - `--out FILE.csv`: the final profile, header `x,rho,u,p,e,m,h`, sorted by x
+//! - `--ranks N`: a distributed run (`ShockTube::run_distributed`) on N
+//!   ranks, threads of this process; with `--mpi` (feature `mpi`) the ranks
+//!   of the MPI job (`mpirun -np N ... --mpi --ranks N`). The tube's boundary
+//!   (dummy particles, walls, periodic ends) as in one process; rank 0
+//!   gathers the profile and writes the CSV and the JSON line, which gains
+//!   `ranks`, `comm`, `bytes_per_step`, `exchanges_per_step`, `imbalance`,
+//!   `halo_fraction` and `rebalances`. Tubes only (not WC); global steps.
+//!   `--rebalance X`: decompose again above X times the mean count
+//! - `--sum-order storage|id` (default storage): `id` sums in id order, as
+//!   a distributed run does, so one process's CSV equals the MPI run's byte
+//!   for byte
 //!
 //! The JSON line has `case, scheme, limiter, n, steps, updates` (particle
 //! updates), `pair_solves, wall_s,
@@ -37,21 +48,61 @@
 #[path = "support/cli.rs"]
 mod cli;
 
-use contact_sph::scene::{profile_rows, write_csv};
+use contact_sph::scene::{DistributedOutcome, profile_rows, write_csv};
+use contact_sph::{Error, SumOrder};
 
 fn main() {
     let spec = cli::Spec::new("shock_tube", "Runs one shock tube; one line of JSON on standard output.");
-    let args = cli::declare(cli::declare(spec, &cli::SCENE_FLAGS), &cli::RUN_FLAGS).parse_env();
-    let opts = cli::parse_with(&args);
+    let spec = cli::ranks::declare(cli::declare(cli::declare(spec, &cli::SCENE_FLAGS), &cli::RUN_FLAGS));
+    let args = spec.parse_env();
+    let mut opts = cli::parse_with(&args);
+    let ranks = cli::ranks::parse(&args);
+    if ranks.by_id {
+        opts.config.sum_order = SumOrder::ById;
+    }
     let reference = opts.scene.reference().unwrap_or_else(|e| cli::fail(&format!("no reference: {e}")));
-    let report = match opts.scene.run(&opts.config, &reference, &mut |_| {}) {
-        Ok(r) => r,
-        Err(e) => cli::fail(&format!("run failed: {e}")),
+    let (report, spread) = if ranks.ranks.is_some() {
+        let cli::NamedScene::Tube(tube) = &opts.scene else {
+            cli::fail("--ranks: shock tubes only (WC runs between its walls in one process)")
+        };
+        let run = |comm: &mut dyn contact_sph::comm::Communicator| -> Result<_, Error> {
+            let (report, spread) = tube.run_distributed(comm, &opts.config, ranks.rebalance, &mut ())?;
+            Ok((report.map(cli::SceneReport::from), spread))
+        };
+        match ranks.run(&run) {
+            // An MPI rank other than 0: rank 0 reports.
+            None => return,
+            Some(Err(e)) => cli::fail(&format!("run failed: {e}")),
+            Some(Ok((report, spread))) => (report.expect("rank 0 has the report"), Some(spread)),
+        }
+    } else {
+        match opts.scene.run(&opts.config, &reference, &mut |_| {}) {
+            Ok(r) => (r, None),
+            Err(e) => cli::fail(&format!("run failed: {e}")),
+        }
     };
     if let Some(path) = &opts.out {
         let file = std::fs::File::create(path).unwrap_or_else(|e| cli::fail(&format!("cannot write {path}: {e}")));
         write_csv(&profile_rows(&report.outcome.system), std::io::BufWriter::new(file))
             .unwrap_or_else(|e| cli::fail(&format!("cannot write {path}: {e}")));
     }
-    println!("{}", cli::report_json(&report));
+    let json = cli::report_json(&report);
+    match spread {
+        None => println!("{json}"),
+        Some(d) => println!("{},{}}}", json.trim_end_matches('}'), spread_json(&d, ranks.mpi)),
+    }
+}
+
+/// The distributed run's fields of the JSON line.
+fn spread_json(d: &DistributedOutcome<1>, mpi: bool) -> String {
+    format!(
+        "\"ranks\":{},\"comm\":\"{}\",\"bytes_per_step\":{},\"exchanges_per_step\":{},\"imbalance\":{},\"halo_fraction\":{},\"rebalances\":{}",
+        d.ranks,
+        if mpi { "mpi" } else { "threads" },
+        d.bytes_per_step,
+        d.exchanges_per_step,
+        d.imbalance,
+        d.halo_fraction,
+        d.rebalances
+    )
 }

@@ -362,15 +362,6 @@ pub enum BoundaryError {
     /// The halo exchange of a distributed run failed.
     #[error("halo exchange: {0}")]
     Communication(CommError),
-    /// A boundary that a distributed run cannot take yet: an axis closed by
-    /// a wall or dummy particles (periodic and open axes only).
-    #[error("axis {axis} is closed by {boundary}: distributed runs take periodic and open axes only")]
-    NotDistributed {
-        /// The closed axis.
-        axis: usize,
-        /// The boundary's name.
-        boundary: &'static str,
-    },
     /// A domain of a distributed run is narrower than the halo's reach, so
     /// a halo would pass through it into the domain beyond: the same on
     /// every rank (every rank knows every domain and the reach). Fewer

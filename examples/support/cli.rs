@@ -8,6 +8,8 @@
 
 #[path = "args.rs"]
 pub mod args;
+#[path = "ranks.rs"]
+pub mod ranks;
 #[path = "scenes.rs"]
 pub mod scenes;
 

@@ -6,6 +6,8 @@
 
 #[path = "args.rs"]
 pub mod args;
+#[path = "ranks.rs"]
+pub mod ranks;
 
 pub use args::{Args, Spec, fail};
 
@@ -133,7 +135,7 @@ pub struct Options {
 /// The tool's flags.
 pub fn spec() -> Spec {
     let cases = cases::NAMES.join(", ");
-    Spec::new("scene", "Runs one scene in 2D or 3D; one line of JSON on standard output.")
+    ranks::declare(Spec::new("scene", "Runs one scene in 2D or 3D; one line of JSON on standard output."))
         .value("--scene", "NAME", "sod, rest, sedov, noh, gresho, square or kh; required")
         .value("--dim", "D", "2 (default) or 3")
         .value(
@@ -172,12 +174,8 @@ pub fn spec() -> Spec {
         .value("--timestep", "MODE", "global (default: every particle at the smallest step) or individual (power-of-two steps per particle)")
         .value("--spread", "S", "individual steps: the base step at most 2^S times the smallest step (default 10)")
         .switch("--threads", "all cores (with the rayon feature)")
-        .value("--ranks", "N", "a distributed run on N ranks (threads of this process, or MPI's with --mpi)")
-        .switch("--mpi", "the ranks are the MPI job's (the mpi feature; run under mpirun -np N with --ranks N)")
-        .value("--rebalance", "X", "distributed: rebalance when the largest rank holds X times the mean (default never)")
-        .value("--sum-order", "ORDER", "storage (default) or id: every particle's sums in id order, as distributed runs sum")
         .value("--out", "FILE.csv", "write the final fluid: x,y[,z],rho,vx,vy[,vz],p,e,m,h, by particle id")
-        .value("--vtk", "DIR", "write a VTK series DIR/NAME_NNNNN.vtu and DIR/NAME.pvd (the vtk feature)")
+        .value("--vtk", "DIR", "write a VTK series DIR/NAME_NNNNN.vtu and DIR/NAME.pvd (the vtk feature; with --ranks each rank its pieces DIR/NAME_NNNNN_rRRRR.vtu, rank 0 DIR/NAME_NNNNN.pvtu)")
         .value("--every", "K", &format!("a VTK snapshot every K steps (default {DEFAULT_EVERY}; with --vtk)"))
         .value("--svg", "FILE.svg", "draw the final density (2D only): particles coloured by rho")
         .value("--png", "FILE.png", "not available: the examples' plotters has only its SVG backend (use --svg)")
@@ -299,30 +297,7 @@ pub fn parse(args: &Args) -> Options {
     if vtk.is_some() && !cfg!(feature = "vtk") {
         fail("--vtk needs the vtk feature (cargo run --features vtk ...)");
     }
-    let ranks = args.size("--ranks", 1);
-    let mpi = args.has("--mpi");
-    if mpi && ranks.is_none() {
-        fail("--mpi needs --ranks N, the world size mpirun starts");
-    }
-    if mpi && !cfg!(feature = "mpi") {
-        fail("--mpi needs the mpi feature (cargo build --features mpi ...)");
-    }
-    if ranks.is_none() && args.has("--rebalance") {
-        fail("--rebalance needs --ranks");
-    }
-    let rebalance = args.number_where("--rebalance", "a number of at least 1", |x| x >= 1.0).unwrap_or(f64::INFINITY);
-    if ranks.is_some() {
-        if args.text("--timestep") == Some("individual") {
-            fail("--ranks: distributed runs step globally (--timestep global)");
-        }
-        if vtk.is_some() {
-            fail("--ranks: --vtk writes one process's series (not yet each rank's pieces)");
-        }
-        if !matches!(boundary, BoundaryWord::Periodic | BoundaryWord::Open) {
-            fail("--ranks: distributed runs take periodic and open boundaries (not walls or dummy particles)");
-        }
-    }
-    let by_id = args.choice("--sum-order", &[("storage", false), ("id", true)]).unwrap_or(false);
+    let ranks::Ranks { ranks, mpi, by_id, rebalance } = ranks::parse(args);
     let svg = args.text("--svg").map(String::from);
     if svg.is_some() && dim != 2 {
         fail("--svg draws 2D scenes only");

@@ -4,6 +4,7 @@
 use super::{BoundaryHandler, Wall};
 use crate::dim::root_d;
 use crate::error::{BoundaryError, Face};
+use crate::particles::keyed::{FIXED_KEYS, particle_key};
 use crate::particles::{GhostOrigin, GhostParticle, ParticleSystem};
 use crate::real::{Real, lit, to_f64};
 use nalgebra::SVector;
@@ -40,7 +41,7 @@ pub(crate) enum AxisRule<T: Real> {
 
 /// How an image is made from its source along one axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Op {
+pub(crate) enum Op {
     Keep,
     /// Periodic image one period up (of a particle near the lower end).
     Up,
@@ -52,22 +53,70 @@ enum Op {
     MirrorHi,
 }
 
+impl Op {
+    /// The operation's code in an order key (3 bits an axis; 5 and 6 are
+    /// a dummy particle's planes, see [`Dummy::key`]).
+    fn code(self) -> u64 {
+        match self {
+            Op::Keep => 0,
+            Op::Up => 1,
+            Op::Down => 2,
+            Op::MirrorLo => 3,
+            Op::MirrorHi => 4,
+        }
+    }
+}
+
+/// Bit `k` set where `ops` mirrors axis `k`.
+pub(crate) fn mirrored<const D: usize>(ops: &[Op; D]) -> u8 {
+    let mut bits = 0;
+    for (axis, op) in ops.iter().enumerate() {
+        if matches!(op, Op::MirrorLo | Op::MirrorHi) {
+            bits |= 1 << axis;
+        }
+    }
+    bits
+}
+
 /// One image: its source (a fluid particle, or a dummy) and the operation on
-/// each axis.
+/// each axis (all [`Op::Keep`]: a dummy itself).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Image<const D: usize> {
-    source: u32,
-    of_dummy: bool,
-    ops: [Op; D],
+pub(crate) struct Image<const D: usize> {
+    pub source: u32,
+    pub of_dummy: bool,
+    pub ops: [Op; D],
 }
 
 /// A dummy particle: a frozen state, moving at its own velocity from `x0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Dummy<const D: usize, T: Real> {
-    /// The fluid particle whose initial state it holds.
+pub(crate) struct Dummy<const D: usize, T: Real> {
+    /// The fluid particle whose initial state it holds (its index at $t = 0$).
     source: u32,
+    /// Its order key: above every fluid particle's
+    /// ([`FIXED_KEYS`]), then its source's id, then per axis the plane it
+    /// is mirrored across (5 lower, 6 upper). The same on any rank of a
+    /// distributed run, which makes the dummies of a particle there.
+    key: u64,
     x0: SVector<T, D>,
     state: GhostParticle<D, T>,
+}
+
+impl<const D: usize, T: Real> Dummy<D, T> {
+    /// Its smoothing length.
+    pub(crate) fn h(&self) -> T {
+        self.state.h
+    }
+
+    /// The order key of this dummy's image by `ops` (of the dummy itself
+    /// when every op is [`Op::Keep`]): the operations on the axes that are
+    /// not the dummy's own.
+    pub(crate) fn key(&self, ops: &[Op; D]) -> u64 {
+        let mut key = self.key;
+        for (axis, op) in ops.iter().enumerate() {
+            key |= op.code() << (3 * axis);
+        }
+        key
+    }
 }
 
 /// A boundary on the faces of an axis-aligned box, each axis with its own
@@ -232,11 +281,6 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
         }
     }
 
-    /// Whether `axis` is closed at an end by a wall or dummy particles.
-    pub(crate) fn is_closed(&self, axis: usize) -> bool {
-        matches!(self.axes.get(axis), Some(AxisRule::Ends { .. }))
-    }
-
     /// The period of `axis`, if it is periodic.
     pub fn period(&self, axis: usize) -> Option<T> {
         match self.axes.get(axis) {
@@ -338,7 +382,7 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
                     };
                     let depth = spacing * lit::<T>(rows as f64);
                     if (g.x[axis] - *plane).abs() < depth {
-                        options[axis][k] = Some(*plane);
+                        options[axis][k] = Some((*plane, 5 + k as u64));
                         any = true;
                     }
                 }
@@ -346,14 +390,17 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
             if !any {
                 continue;
             }
+            let source_key = FIXED_KEYS | particle_key(sys.id[i]);
             for_each_combination(&options, |planes| {
                 let mut x = g.x;
+                let mut key = source_key;
                 for (axis, plane) in planes.iter().enumerate() {
-                    if let Some(p) = plane {
+                    if let Some((p, code)) = plane {
                         x[axis] = lit::<T>(2.0) * *p - x[axis];
+                        key |= code << (3 * axis);
                     }
                 }
-                self.dummies.push(Dummy { source: i as u32, x0: x, state: GhostParticle { x, ..g } });
+                self.dummies.push(Dummy { source: i as u32, key, x0: x, state: GhostParticle { x, ..g } });
             });
         }
         Ok(())
@@ -362,7 +409,14 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
     /// The largest $h$ of the fluid within the kernel's largest reach of each
     /// face: `[axis][0]` the lower face, `[axis][1]` the upper.
     fn face_h(&self, sys: &ParticleSystem<D, T>, time: f64) -> [[T; 2]; D] {
-        let strip = self.support * max_h(sys);
+        self.face_h_within(sys, time, max_h(sys))
+    }
+
+    /// [`face_h`](Self::face_h) with the strip set by `h_max` (in a
+    /// distributed run the largest $h$ of all ranks, so that the maximum
+    /// over the ranks is the one-process value).
+    pub(crate) fn face_h_within(&self, sys: &ParticleSystem<D, T>, time: f64, h_max: T) -> [[T; 2]; D] {
+        let strip = self.support * h_max;
         let mut out = [[T::zero(); 2]; D];
         for (axis, rule) in self.axes.iter().enumerate() {
             let Some([lo, hi]) = self.imaging_planes(rule, time) else { continue };
@@ -376,6 +430,11 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
             }
         }
         out
+    }
+
+    /// Whether any axis makes images (periodic ends or walls).
+    pub(crate) fn has_imaging_planes(&self) -> bool {
+        self.axes.iter().any(|rule| self.imaging_planes(rule, 0.0).is_some_and(|p| p.iter().any(Option::is_some)))
     }
 
     /// The planes across which an axis makes images as a run goes (periodic
@@ -395,7 +454,7 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
     }
 
     /// Every fluid particle must stay on the inner side of every wall.
-    fn check_walls(&self, sys: &ParticleSystem<D, T>, time: f64) -> Result<(), BoundaryError> {
+    pub(crate) fn check_walls(&self, sys: &ParticleSystem<D, T>, time: f64) -> Result<(), BoundaryError> {
         for (axis, rule) in self.axes.iter().enumerate() {
             let AxisRule::Ends { lo, hi } = rule else { continue };
             for (end, face) in [(lo, Face::Lower), (hi, Face::Upper)] {
@@ -419,7 +478,13 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
 
     /// The images of one source at `x` with smoothing length `h`: on each
     /// axis, the operations whose plane is within reach.
-    fn options(&self, x: &SVector<T, D>, h: T, face_h: &[[T; 2]; D], time: f64) -> Option<[[Option<Op>; 3]; D]> {
+    pub(crate) fn options(
+        &self,
+        x: &SVector<T, D>,
+        h: T,
+        face_h: &[[T; 2]; D],
+        time: f64,
+    ) -> Option<[[Option<Op>; 3]; D]> {
         let half = lit::<T>(0.5);
         let mut options = [[None; 3]; D];
         let mut any = false;
@@ -444,7 +509,7 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
     }
 
     /// A source's state as its image: shifted or mirrored on each axis.
-    fn transform(&self, mut g: GhostParticle<D, T>, ops: &[Op; D], time: f64) -> (GhostParticle<D, T>, u8) {
+    pub(crate) fn transform(&self, mut g: GhostParticle<D, T>, ops: &[Op; D], time: f64) -> (GhostParticle<D, T>, u8) {
         let two = lit::<T>(2.0);
         let mut mirrored = 0u8;
         for (axis, op) in ops.iter().enumerate() {
@@ -464,8 +529,43 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
         (g, mirrored)
     }
 
+    /// Checks the fluid against the box at $t = 0$ and places the dummy
+    /// particles of the fluid in `sys` (in a distributed run, of the
+    /// rank's own fluid). `support`: the kernel's, in units of $h$.
+    pub(crate) fn prepare(&mut self, sys: &ParticleSystem<D, T>, support: T) -> Result<(), BoundaryError> {
+        self.support = support;
+        self.check_initial(sys)?;
+        self.place_dummies(sys)
+    }
+
+    /// At $t = 0$, the dummies take their sources' states as the integrator
+    /// starts from them (see [`BoundaryHandler::update_states`]).
+    pub(crate) fn refresh_dummies(&mut self, sys: &ParticleSystem<D, T>, time: f64) {
+        if time == 0.0 {
+            for d in &mut self.dummies {
+                let g = sys.particle(d.source as usize);
+                d.state = GhostParticle { x: d.x0, ..g };
+            }
+        }
+    }
+
+    /// The dummy particles placed by [`prepare`](Self::prepare).
+    pub(crate) fn dummies(&self) -> &[Dummy<D, T>] {
+        &self.dummies
+    }
+
+    /// The origin of the ghost `image` makes: an image of a fluid
+    /// particle, or a dummy (or its image) with its order key.
+    pub(crate) fn origin(&self, image: &Image<D>) -> GhostOrigin {
+        if image.of_dummy {
+            GhostOrigin::Fixed { key: self.dummies[image.source as usize].key(&image.ops) }
+        } else {
+            GhostOrigin::Image { source: image.source, mirrored: mirrored(&image.ops) }
+        }
+    }
+
     /// A dummy particle's position at time `t`, wrapped on periodic axes.
-    fn dummy_position(&self, d: &Dummy<D, T>, time: f64) -> SVector<T, D> {
+    pub(crate) fn dummy_position(&self, d: &Dummy<D, T>, time: f64) -> SVector<T, D> {
         let mut x = d.x0 + d.state.v * lit::<T>(time);
         for (axis, rule) in self.axes.iter().enumerate() {
             if let AxisRule::Periodic { lo, hi } = rule {
@@ -476,7 +576,12 @@ impl<const D: usize, T: Real> BoxBoundary<D, T> {
     }
 
     /// Ghost `k`'s state: a dummy's, or an image's from its source.
-    fn ghost_state(&self, sys: &ParticleSystem<D, T>, image: &Image<D>, time: f64) -> (GhostParticle<D, T>, u8) {
+    pub(crate) fn ghost_state(
+        &self,
+        sys: &ParticleSystem<D, T>,
+        image: &Image<D>,
+        time: f64,
+    ) -> (GhostParticle<D, T>, u8) {
         let source = if image.of_dummy {
             let d = &self.dummies[image.source as usize];
             GhostParticle { x: self.dummy_position(d, time), ..d.state }
@@ -506,7 +611,10 @@ fn max_h<const D: usize, T: Real>(sys: &ParticleSystem<D, T>) -> T {
 
 /// Calls `f` with every combination of one choice per axis, `None` (keep)
 /// or one of the axis's options, except the all-`None` one.
-fn for_each_combination<const D: usize, X: Copy>(options: &[[Option<X>; 3]; D], mut f: impl FnMut(&[Option<X>; D])) {
+pub(crate) fn for_each_combination<const D: usize, X: Copy>(
+    options: &[[Option<X>; 3]; D],
+    mut f: impl FnMut(&[Option<X>; D]),
+) {
     // Per axis: `None`, then the options present.
     let mut counts = [1usize; D];
     for (axis, o) in options.iter().enumerate() {
@@ -546,9 +654,7 @@ impl<const D: usize, T: Real> BoundaryHandler<D, T> for BoxBoundary<D, T> {
     }
 
     fn init(&mut self, sys: &mut ParticleSystem<D, T>, support: T) -> Result<(), BoundaryError> {
-        self.support = support;
-        self.check_initial(sys)?;
-        self.place_dummies(sys)?;
+        self.prepare(sys, support)?;
         self.update_positions(sys, 0.0)
     }
 
@@ -577,13 +683,12 @@ impl<const D: usize, T: Real> BoundaryHandler<D, T> for BoxBoundary<D, T> {
         let mut ghosts = sys.ghosts_mut();
         ghosts.clear();
         for d in &self.dummies {
-            ghosts.push(GhostParticle { x: self.dummy_position(d, time), ..d.state }, GhostOrigin::Fixed);
+            let key = d.key(&[Op::Keep; D]);
+            ghosts.push(GhostParticle { x: self.dummy_position(d, time), ..d.state }, GhostOrigin::Fixed { key });
         }
         for image in &self.images {
-            let (g, mirrored) = self.ghost_state(ghosts.system(), image, time);
-            let origin =
-                if image.of_dummy { GhostOrigin::Fixed } else { GhostOrigin::Image { source: image.source, mirrored } };
-            ghosts.push(g, origin);
+            let (g, _) = self.ghost_state(ghosts.system(), image, time);
+            ghosts.push(g, self.origin(image));
         }
         Ok(())
     }
@@ -595,12 +700,7 @@ impl<const D: usize, T: Real> BoundaryHandler<D, T> for BoxBoundary<D, T> {
     /// gives for it): so they continue the fluid exactly. Afterwards they
     /// never change.
     fn update_states(&mut self, sys: &mut ParticleSystem<D, T>, time: f64) -> Result<(), BoundaryError> {
-        if time == 0.0 {
-            for d in &mut self.dummies {
-                let g = sys.particle(d.source as usize);
-                d.state = GhostParticle { x: d.x0, ..g };
-            }
-        }
+        self.refresh_dummies(sys, time);
         let n_dummies = self.dummies.len();
         let mut ghosts = sys.ghosts_mut();
         if time == 0.0 {

@@ -38,14 +38,13 @@
 //! [`NoBoundary`] is zero-sized and has `ACTIVE = false`: the integrator
 //! skips every boundary call at compile time.
 
-mod domain;
+pub(crate) mod domain;
 mod dummy;
 mod periodic;
 mod wall;
 
 pub use crate::error::{BoundaryError, Face};
 pub use domain::BoxBoundary;
-pub(crate) use domain::wrap;
 pub use dummy::DummyParticles;
 pub use periodic::Periodic;
 pub use wall::{ReflectingWall, Wall};

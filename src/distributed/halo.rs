@@ -1,12 +1,14 @@
 //! The halo: copies of other ranks' particles within reach of this rank's.
 
 use super::codec::{Reader, Writer};
-use crate::boundary::BoundaryHandler;
+use crate::boundary::domain::{Image, Op, for_each_combination, mirrored};
+use crate::boundary::{BoundaryHandler, BoxBoundary};
 use crate::comm::Communicator;
 use crate::error::{BoundaryError, CommError};
 use crate::particles::keyed::{image_key, particle_key};
 use crate::particles::{GhostOrigin, GhostParticle, ParticleSystem};
 use crate::real::{Real, lit, to_f64};
+use crate::scheme::image_slope;
 use nalgebra::SVector;
 
 /// The boundary of one rank's part of a distributed run: every particle of
@@ -32,9 +34,14 @@ use nalgebra::SVector;
 /// one with its status set ([`Halo::fail_step`]), and every rank stops
 /// there with [`BoundaryError::RankFailed`], so none waits for ever.
 ///
-/// Periodic axes are the halo's own (a periodic box cut among ranks has
-/// images across ranks); walls and dummy particles are not available in
-/// distributed runs yet.
+/// The box's faces are the halo's own ([`Halo::for_box`]): periodic axes
+/// (a periodic box cut among ranks has images across ranks), reflecting
+/// walls (a rank's particles near a wall have mirror images, sent on like
+/// the particles to every rank within reach) and dummy particles (each rank
+/// places those of its own fluid at $t = 0$ and keeps them, sending copies
+/// to the ranks they reach). Images and dummies are made with the serial
+/// [`BoxBoundary`]'s arithmetic and carry the same order keys, so a
+/// distributed run with walls or dummies gives the serial run's bits too.
 ///
 /// Given the domains' boxes ([`Decomposition::bounds`](crate::decomp::Decomposition::bounds)),
 /// each position exchange also checks that no domain is narrower than the
@@ -46,13 +53,15 @@ use nalgebra::SVector;
 #[derive(Debug)]
 pub struct Halo<const D: usize, C: Communicator, T: Real = f64> {
     comm: C,
-    periodic: [Option<(T, T)>; D],
+    /// The faces' rules, and the dummy particles of this rank's fluid.
+    rules: BoxBoundary<D, T>,
     support: T,
-    /// Per rank, what this rank sends it: (fluid index, periodic shift per axis).
-    sends: Vec<Vec<(u32, [i8; D])>>,
-    /// Ghosts before this index are this rank's own images (of `images`).
+    /// Per rank, what this rank sends it: a fluid particle or a dummy, and
+    /// how it is imaged.
+    sends: Vec<Vec<Image<D>>>,
+    /// Ghosts before this index are this rank's own (of `images`).
     first_remote: usize,
-    images: Vec<(u32, [i8; D])>,
+    images: Vec<Image<D>>,
     /// Copies received from each rank at the last position exchange.
     received: Vec<usize>,
     bytes_sent: u64,
@@ -80,7 +89,7 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
     pub fn new(comm: C) -> Self {
         Self {
             comm,
-            periodic: [None; D],
+            rules: BoxBoundary::new(),
             support: T::zero(),
             sends: Vec::new(),
             first_remote: 0,
@@ -95,18 +104,11 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
     }
 
     /// The halo of this rank of `comm` for a box boundary: its periodic
-    /// axes periodic, its open axes open; an axis closed by a wall or dummy
-    /// particles is [`BoundaryError::NotDistributed`].
-    pub fn for_box(comm: C, boundary: &crate::boundary::BoxBoundary<D, T>) -> Result<Self, BoundaryError> {
+    /// axes, walls and dummy particles as the serial boundary has them
+    /// (its open axes open).
+    pub fn for_box(comm: C, boundary: &BoxBoundary<D, T>) -> Result<Self, BoundaryError> {
         let mut halo = Self::new(comm);
-        for axis in 0..D {
-            if boundary.is_closed(axis) {
-                return Err(BoundaryError::NotDistributed { axis, boundary: boundary.name() });
-            }
-            if let Some((lo, hi)) = boundary.periodic_interval(axis) {
-                halo = halo.periodic(axis, lo, hi)?;
-            }
-        }
+        halo.rules = boundary.clone();
         Ok(halo)
     }
 
@@ -115,10 +117,7 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
         if axis >= D {
             return Err(BoundaryError::InvalidAxis { boundary: "halo", axis, dim: D, reason: "no such axis" });
         }
-        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-            return Err(BoundaryError::InvalidInterval { boundary: "periodic", axis, lo: to_f64(lo), hi: to_f64(hi) });
-        }
-        self.periodic[axis] = Some((lo, hi));
+        self.rules = std::mem::take(&mut self.rules).periodic(axis, lo, hi)?;
         Ok(self)
     }
 
@@ -168,7 +167,7 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
         let mut d2 = 0.0;
         for axis in 0..D {
             let (mut a, mut b) = ((da.0[axis], da.1[axis]), (db.0[axis], db.1[axis]));
-            let period = self.periodic[axis].map(|(lo, hi)| {
+            let period = self.rules.periodic_interval(axis).map(|(lo, hi)| {
                 // On a periodic axis the unbounded sides end at the period's ends.
                 let (lo, hi) = (to_f64(lo), to_f64(hi));
                 (a, b) = ((a.0.max(lo), a.1.min(hi)), (b.0.max(lo), b.1.min(hi)));
@@ -189,7 +188,7 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
         for (rank, (lo, hi)) in self.domains.iter().enumerate() {
             for axis in 0..D {
                 let (mut a, mut b) = (lo[axis], hi[axis]);
-                match self.periodic[axis] {
+                match self.rules.periodic_interval(axis) {
                     _ if a.is_finite() && b.is_finite() => {}
                     Some((plo, phi)) if a.is_finite() || b.is_finite() => {
                         a = a.max(to_f64(plo));
@@ -231,16 +230,18 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
     }
 
     /// One exchange of what `write` writes for each entry of every rank's
-    /// send list (fluid index, periodic shift).
-    fn send_each(&mut self, write: impl Fn(&mut Writer, usize, &[i8; D])) -> Result<Vec<Vec<u8>>, BoundaryError> {
+    /// send list.
+    fn send_each(
+        &mut self,
+        write: impl Fn(&BoxBoundary<D, T>, &mut Writer, &Image<D>),
+    ) -> Result<Vec<Vec<u8>>, BoundaryError> {
+        let rules = &self.rules;
         let payloads = self
             .sends
             .iter()
             .map(|list| {
                 let mut w = Writer::default();
-                for &(j, s) in list {
-                    write(&mut w, j as usize, &s);
-                }
+                list.iter().for_each(|image| write(rules, &mut w, image));
                 w.0
             })
             .collect();
@@ -251,6 +252,32 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
     pub(crate) fn broadcast(&mut self, payload: Vec<u8>) -> Result<Vec<Vec<u8>>, BoundaryError> {
         let size = self.comm.size();
         self.collective(vec![payload; size])
+    }
+
+    /// The largest $h$ near each face that decides which particles are
+    /// imaged across it. In 1D, the one-process boundary's value (the
+    /// maximum over the ranks of each rank's, with the strip of the largest
+    /// $h$ of all, `h_all`), one more exchange: a 1D line limiter's slopes
+    /// see every image on the line, so the images must be exactly one
+    /// process's. In more dimensions `h_all` for every face, a superset
+    /// that pairs nothing the one-process images do not (the limiters there
+    /// see pair neighbours only).
+    fn face_h(&mut self, sys: &ParticleSystem<D, T>, time: f64, h_all: T) -> Result<[[T; 2]; D], BoundaryError> {
+        if D > 1 || !self.rules.has_imaging_planes() {
+            return Ok([[h_all; 2]; D]);
+        }
+        let local = self.rules.face_h_within(sys, time, h_all);
+        let mut w = Writer::default();
+        local.iter().flatten().for_each(|&h| w.real(h));
+        let all = self.broadcast(w.0)?;
+        let mut out = [[T::zero(); 2]; D];
+        for (rank, m) in all.iter().enumerate() {
+            let mut r = Reader::new(m, rank);
+            for face in out.iter_mut().flatten() {
+                *face = face.max(r.real().map_err(BoundaryError::Communication)?);
+            }
+        }
+        Ok(out)
     }
 
     /// Every rank's fluid box and largest smoothing length (an empty rank:
@@ -280,47 +307,6 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
             .collect::<Result<_, CommError>>()
             .map_err(BoundaryError::Communication)
     }
-
-    /// The periodic shifts of a particle at `x` that can reach across a
-    /// face (within `reach` of it): up from near the lower end, down from
-    /// near the upper, every combination over the periodic axes.
-    fn shifts(&self, x: &SVector<T, D>, reach: T, out: &mut Vec<[i8; D]>) {
-        out.clear();
-        out.push([0; D]);
-        for axis in 0..D {
-            let Some((lo, hi)) = self.periodic[axis] else { continue };
-            let count = out.len();
-            for (near, o) in [(x[axis] - lo < reach, 1i8), (hi - x[axis] < reach, -1i8)] {
-                if near {
-                    for k in 0..count {
-                        let mut s = out[k];
-                        s[axis] = o;
-                        out.push(s);
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// `x` shifted by whole periods on the `periodic` axes (the serial
-/// periodic boundary's arithmetic, so images agree bitwise).
-fn shifted<const D: usize, T: Real>(
-    periodic: &[Option<(T, T)>; D],
-    x: &SVector<T, D>,
-    shift: &[i8; D],
-) -> SVector<T, D> {
-    let mut y = *x;
-    for axis in 0..D {
-        if let Some((lo, hi)) = periodic[axis] {
-            match shift[axis] {
-                1 => y[axis] += hi - lo,
-                -1 => y[axis] -= hi - lo,
-                _ => {}
-            }
-        }
-    }
-    y
 }
 
 /// One rank's fluid box and largest smoothing length.
@@ -353,78 +339,137 @@ impl<const D: usize, T: Real> RankBox<D, T> {
     }
 }
 
-impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D, C, T> {
-    fn name(&self) -> &'static str {
-        if self.periodic.iter().any(Option::is_some) { "halo+periodic" } else { "halo" }
+impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
+    /// The source `itself` (its `ops` all [`Op::Keep`]) at `x` with
+    /// smoothing length `h`, then its images that can reach across a face:
+    /// the serial boundary's choice, with `face_h` (see [`Halo::face_h`]).
+    fn images_of(
+        &self,
+        itself: Image<D>,
+        x: &SVector<T, D>,
+        h: T,
+        face_h: &[[T; 2]; D],
+        time: f64,
+        out: &mut Vec<Image<D>>,
+    ) {
+        out.clear();
+        out.push(itself);
+        if let Some(options) = self.rules.options(x, h, face_h, time) {
+            for_each_combination(&options, |pick| {
+                out.push(Image { ops: pick.map(|o| o.unwrap_or(Op::Keep)), ..itself });
+            });
+        }
     }
 
+    /// The state of the copy `image` describes (its position included) and
+    /// its order key.
+    fn copy_of(
+        rules: &BoxBoundary<D, T>,
+        sys: &ParticleSystem<D, T>,
+        image: &Image<D>,
+        time: f64,
+    ) -> (GhostParticle<D, T>, u64) {
+        let (g, mirrored) = rules.ghost_state(sys, image, time);
+        let key = if image.of_dummy {
+            rules.dummies()[image.source as usize].key(&image.ops)
+        } else {
+            let j = image.source as usize;
+            image_key(particle_key(sys.id[j]), &sys.x[j], &g.x, mirrored)
+        };
+        (g, key)
+    }
+}
+
+impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D, C, T> {
+    fn name(&self) -> &'static str {
+        match self.rules.name() {
+            "none" => "halo",
+            "periodic" => "halo+periodic",
+            "wall" => "halo+wall",
+            "dummy" => "halo+dummy",
+            "dummy+periodic" => "halo+dummy+periodic",
+            "wall+periodic" => "halo+wall+periodic",
+            "dummy+wall" => "halo+dummy+wall",
+            _ => "halo+dummy+wall+periodic",
+        }
+    }
+
+    /// Checks this rank's fluid against the faces and places the dummy
+    /// particles of its own fluid.
     fn init(&mut self, sys: &mut ParticleSystem<D, T>, support: T) -> Result<(), BoundaryError> {
         self.support = support;
-        for (axis, rule) in self.periodic.iter().enumerate() {
-            if let Some((lo, hi)) = *rule {
-                for (index, x) in sys.positions().iter().enumerate() {
-                    if !(x[axis] >= lo && x[axis] < hi) {
-                        return Err(BoundaryError::Outside {
-                            boundary: "periodic",
-                            particle: index,
-                            axis,
-                            position: to_f64(x[axis]),
-                            lo: to_f64(lo),
-                            hi: to_f64(hi),
-                        });
-                    }
-                }
-            }
-        }
+        self.rules.prepare(sys, support)?;
         self.update_positions(sys, 0.0)
     }
 
-    fn update_positions(&mut self, sys: &mut ParticleSystem<D, T>, _time: f64) -> Result<(), BoundaryError> {
+    fn update_positions(&mut self, sys: &mut ParticleSystem<D, T>, time: f64) -> Result<(), BoundaryError> {
         let (me, size) = (self.comm.rank(), self.comm.size());
+        self.rules.check_walls(sys, time)?;
         sys.ghosts_mut().clear();
         let boxes = self.boxes(sys)?;
         let h_all = boxes.iter().fold(T::zero(), |a, b| a.max(b.h));
         self.reach = to_f64(self.support * h_all);
         self.check_domains()?;
         let half = lit::<T>(0.5);
+        let face_h = self.face_h(sys, time, h_all)?;
         self.sends.resize_with(size, Vec::new);
         self.sends.iter_mut().for_each(Vec::clear);
         self.images.clear();
-        let mut shifts = Vec::new();
+        let mut candidates = Vec::new();
+        let mut nearest = vec![Vec::new(); if D == 1 { 2 * size } else { 0 }];
         let n = sys.len();
-        for j in 0..n {
-            let (x, h) = (sys.x[j], sys.h[j]);
-            self.shifts(&x, self.support * half * (h + h_all), &mut shifts);
-            for s in &shifts {
-                let y = shifted(&self.periodic, &x, s);
+        for s in 0..n + self.rules.dummies().len() {
+            let of_dummy = s >= n;
+            let (source, x, h) = if of_dummy {
+                let d = &self.rules.dummies()[s - n];
+                ((s - n) as u32, self.rules.dummy_position(d, time), d.h())
+            } else {
+                (s as u32, sys.x[s], sys.h[s])
+            };
+            let itself = Image { source, of_dummy, ops: [Op::Keep; D] };
+            self.images_of(itself, &x, h, &face_h, time, &mut candidates);
+            for image in &candidates {
+                let y = self.rules.ghost_state(sys, image, time).0.x;
+                let itself = image.ops == [Op::Keep; D];
                 for (r, b) in boxes.iter().enumerate() {
-                    if r == me && *s == [0; D] {
+                    if r == me && itself && !of_dummy {
                         continue;
                     }
                     let reach = self.support * half * (h + b.h);
                     if b.distance2(&y) < reach * reach {
                         if r == me {
-                            self.images.push((j as u32, *s));
+                            self.images.push(*image);
                         } else {
-                            self.sends[r].push((j as u32, *s));
+                            self.sends[r].push(*image);
                         }
+                    } else if D == 1 && b.lo[0] <= b.hi[0] {
+                        let (below, above) = (b.lo[0] - y[0], y[0] - b.hi[0]);
+                        let side = usize::from(above > T::zero());
+                        nearest_insert(&mut nearest[2 * r + side], below.max(above), *image);
                     }
                 }
             }
         }
-        for &(j, s) in &self.images {
-            let mut g = sys.particle(j as usize);
-            g.x = shifted(&self.periodic, &g.x, &s);
-            sys.ghosts_mut().push(g, GhostOrigin::Image { source: j, mirrored: 0 });
+        // A 1D line limiter's slope depends on the `LINE_REACH` nearest
+        // points on each side, which may lie beyond the kernel's reach
+        // where the spacing grows faster than h (a rarefaction next to a
+        // rank's edge): each rank also gets that many beyond each end.
+        for (k, list) in nearest.iter().enumerate() {
+            let r = k / 2;
+            for &(_, image) in list {
+                if r == me { self.images.push(image) } else { self.sends[r].push(image) }
+            }
+        }
+        for image in &self.images {
+            let (g, _) = self.rules.ghost_state(sys, image, time);
+            let origin = self.rules.origin(image);
+            sys.ghosts_mut().push(g, origin);
         }
         self.first_remote = self.images.len();
-        let (periodic, ids) = (self.periodic, &sys.id);
-        let received = self.send_each(|w, j, s| {
-            let mut p = sys.particle(j);
-            let y = shifted(&periodic, &p.x, s);
-            w.u64(image_key(particle_key(ids[j]), &p.x, &y, 0));
-            p.x = y;
-            write_state(w, &p);
+        let received = self.send_each(|rules, w, image| {
+            let (g, key) = Self::copy_of(rules, sys, image, time);
+            w.u64(key);
+            write_state(w, &g);
         })?;
         self.received.clear();
         for (rank, m) in received.iter().enumerate() {
@@ -441,13 +486,13 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
         Ok(())
     }
 
-    fn update_states(&mut self, sys: &mut ParticleSystem<D, T>, _time: f64) -> Result<(), BoundaryError> {
-        for (k, &(j, _)) in self.images.iter().enumerate() {
-            let mut g = sys.particle(j as usize);
-            g.x = sys.ghosts_mut().get(k).x;
+    fn update_states(&mut self, sys: &mut ParticleSystem<D, T>, time: f64) -> Result<(), BoundaryError> {
+        self.rules.refresh_dummies(sys, time);
+        for (k, image) in self.images.iter().enumerate() {
+            let (g, _) = self.rules.ghost_state(sys, image, time);
             sys.ghosts_mut().set(k, g);
         }
-        let received = self.send_each(|w, j, _| write_thermo(w, &sys.particle(j)))?;
+        let received = self.send_each(|rules, w, image| write_thermo(w, &rules.ghost_state(sys, image, time).0))?;
         let mut k = self.first_remote;
         for (rank, m) in received.iter().enumerate() {
             let mut r = Reader::new(m, rank);
@@ -468,8 +513,14 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
         slopes: &mut [SVector<T, D>],
     ) -> Result<(), BoundaryError> {
         let shared: &[SVector<T, D>] = slopes;
-        let received =
-            self.send_each(|w, j, _| shared[j * fields..(j + 1) * fields].iter().for_each(|g| w.vector(g)))?;
+        let received = self.send_each(|_, w, image| {
+            let (j, bits) = (image.source as usize, mirrored(&image.ops));
+            for f in 0..fields {
+                // A dummy's slopes are zero, as in one process.
+                let g = if image.of_dummy { SVector::zeros() } else { image_slope(shared[j * fields + f], f, bits) };
+                w.vector(&g);
+            }
+        })?;
         let mut slot = sys.len() + self.first_remote;
         for (rank, m) in received.iter().enumerate() {
             let mut r = Reader::new(m, rank);
@@ -484,13 +535,7 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
     }
 
     fn end_step(&mut self, sys: &mut ParticleSystem<D, T>) {
-        for (axis, rule) in self.periodic.iter().enumerate() {
-            if let Some((lo, hi)) = *rule {
-                for x in sys.fluid_positions_mut() {
-                    x[axis] = crate::boundary::wrap(x[axis], lo, hi);
-                }
-            }
-        }
+        self.rules.end_step(sys)
     }
 
     fn agree_time_step(&mut self, dt: f64) -> Result<f64, BoundaryError> {
@@ -504,6 +549,20 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
         }
         Ok(min)
     }
+}
+
+/// The points on each side of a 1D domain that a line limiter's slopes
+/// need: WENO5's three (see `LineLimiter::REACH`).
+const LINE_REACH: usize = 3;
+
+/// Keeps in `list` the [`LINE_REACH`] images of smallest `distance` (sorted).
+fn nearest_insert<T: Real, const D: usize>(list: &mut Vec<(T, Image<D>)>, distance: T, image: Image<D>) {
+    if list.len() == LINE_REACH && distance >= list[LINE_REACH - 1].0 {
+        return;
+    }
+    let at = list.iter().position(|e| distance < e.0).unwrap_or(list.len());
+    list.insert(at, (distance, image));
+    list.truncate(LINE_REACH);
 }
 
 /// A particle's full state as sent: position, velocity, mass, density,

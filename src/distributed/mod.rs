@@ -171,10 +171,21 @@ where
         self
     }
 
-    /// The time-stepping method of every rank (see [`Method`](crate::integrator::Method)).
-    pub fn with_method(mut self, method: crate::integrator::Method) -> Self {
+    /// The time-stepping method of every rank (see [`Method`](crate::integrator::Method)):
+    /// leapfrog only, for now. SSP-RK2 ends its step with the neighbour
+    /// search and density sum of the new state, which particles migrating
+    /// between ranks afterwards invalidate, and repeating that search is not
+    /// idempotent (the summed density moves $h$): it is
+    /// [`ConfigError::Incompatible`].
+    pub fn with_method(mut self, method: crate::integrator::Method) -> Result<Self, ConfigError> {
+        if method != crate::integrator::Method::Leapfrog {
+            return Err(ConfigError::Incompatible {
+                what: "SSP-RK2 in a distributed run",
+                reason: "its last stage's neighbours would be stale after particles migrate: use leapfrog",
+            });
+        }
         self.integ = self.integ.with_method(method);
-        self
+        Ok(self)
     }
 
     /// The energy variable of every rank (see [`EnergyVariable`](crate::integrator::EnergyVariable)).
@@ -252,7 +263,7 @@ where
 
     /// Collective: steps until `t_end` (the last step shortened to land on
     /// it), calling `observer` after every step with this rank's part.
-    pub fn run_until<O: Observer<D, T>>(
+    pub fn run_until<O: Observer<D, T> + ?Sized>(
         &mut self,
         sys: &mut ParticleSystem<D, T>,
         t_end: f64,

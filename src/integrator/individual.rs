@@ -501,7 +501,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                     (h.active[s], h.last[s], h.planned[s], h.next[s])
                 }
                 // Individual steps are refused in distributed runs: no remote ghosts here.
-                GhostOrigin::Fixed | GhostOrigin::Remote { .. } => {
+                GhostOrigin::Fixed { .. } | GhostOrigin::Remote { .. } => {
                     (false, f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY)
                 }
             };
@@ -539,7 +539,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             } else {
                 match sys.ghost_origins()[i - n] {
                     GhostOrigin::Image { source, .. } => level[source as usize],
-                    GhostOrigin::Fixed | GhostOrigin::Remote { .. } => 0,
+                    GhostOrigin::Fixed { .. } | GhostOrigin::Remote { .. } => 0,
                 }
             }
         };
@@ -573,7 +573,7 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             } else {
                 match origins[j - n] {
                     GhostOrigin::Image { source, .. } => Some(source as usize),
-                    GhostOrigin::Fixed | GhostOrigin::Remote { .. } => None,
+                    GhostOrigin::Fixed { .. } | GhostOrigin::Remote { .. } => None,
                 }
             }
         };

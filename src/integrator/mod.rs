@@ -316,7 +316,9 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     /// ([`ConfigError::Incompatible`] otherwise). Call it before the first
     /// step: with summation density the initial densities of `sys` are
     /// summed again in the new order (the pressures given at construction
-    /// kept, as [`Integrator::new`] does).
+    /// kept, as [`Integrator::new`] does), from the state as given, with the
+    /// boundary initialised again
+    /// ([`BoundaryHandler::init`]).
     pub fn with_sum_order(mut self, order: SumOrder, sys: &mut ParticleSystem<D, T>) -> Result<Self, ConfigError> {
         if order != SumOrder::Storage && matches!(self.stepping, Stepping::Individual(_)) {
             return Err(ConfigError::Incompatible {
@@ -340,6 +342,11 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             sys.rho[..n].copy_from_slice(rho);
             sys.h[..n].copy_from_slice(h);
             sys.p[..n].copy_from_slice(p);
+            // And the ghosts: dummy particles took their sources' summed
+            // states, whose bits depend on the first order's ghost order.
+            if B::ACTIVE {
+                self.boundary.init(sys, self.scheme.kernel().support()).map_err(ConfigError::Boundary)?;
+            }
             self.initial_summation(sys)?;
         }
         Ok(self)
@@ -509,7 +516,15 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
             self.reorder.apply(&mut self.energy_rate);
         }
         self.hier.reorder(&mut self.reorder);
-        self.fresh = false;
+        // The neighbours and ghosts now index the old order. Leapfrog's next
+        // step starts from its kept rates (reordered above) and searches
+        // again after its drift, so it needs no evaluation here: the order
+        // of storage then never changes a result in id order, and each rank
+        // of a distributed run may reorder on its own. A step that starts
+        // by evaluating (SSP-RK2) searches again first.
+        if !self.rates_fresh {
+            self.fresh = false;
+        }
         self.cfl_kept = false;
     }
 

@@ -40,7 +40,10 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
                     let particles = self.rates.iter().zip(&sys.h[..n]).zip(&sys.e[..n]);
                     particles.fold((T::zero(), T::zero()), |acc, ((r, &h), &e)| step_candidate(acc, h, e, r))
                 };
-                if den > T::zero() { courant * (num / den) } else { T::zero() }
+                // No bound at all (a rank of a distributed run left with no
+                // particle): only `limit` bounds the step; the other ranks'
+                // steps are the smaller.
+                if den > T::zero() { courant * (num / den) } else { lit(f64::INFINITY) }
             }
         };
         let dt = if to_f64(dt) > limit { lit(limit) } else { dt };

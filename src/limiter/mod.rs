@@ -279,7 +279,9 @@ pub trait LineLimiter<T: Real = f64>: Copy + Send + Sync + std::fmt::Debug {
     /// How many points on each side a point's slope depends on (3 for the
     /// WENO5 limiters, 1 for minmod). Parallel runs cut the line into
     /// overlapping pieces this wide at each cut, so that every slope comes
-    /// out bitwise as on the whole line.
+    /// out bitwise as on the whole line; a distributed run's halo holds
+    /// three points beyond each end of a rank's domain, so a limiter that
+    /// reaches further gives slopes there that differ from one process's.
     const REACH: usize = 3;
 }
 

@@ -42,9 +42,9 @@ pub(crate) struct KeyedOrder {
 /// Bits of a key below the particle id: the image code.
 pub(crate) const IMAGE_BITS: u32 = 9;
 
-/// The key of a ghost with no source (a dummy particle): above every
-/// particle's, in ghost order.
-const FIXED_KEYS: u64 = 1 << 63;
+/// The bit above every fluid particle's key and its images': set in the
+/// keys of dummy particles (which also carry their source's id).
+pub(crate) const FIXED_KEYS: u64 = 1 << 63;
 
 /// A fluid particle's key: its id, with image code 0.
 pub(crate) fn particle_key(id: u64) -> u64 {
@@ -80,7 +80,7 @@ pub(crate) fn image_key<const D: usize, T: Real>(
 impl<const D: usize, T: Real> ParticleSystem<D, T> {
     /// Every particle's key for [`Neighbours::order_by_keys`]: fluid
     /// particles by id, images by their source's id and where they lie,
-    /// copies held for another rank by the key they came with.
+    /// dummies and copies held for another rank by the key they carry.
     pub(crate) fn order_keys(&self, keys: &mut Vec<u64>) {
         let n = self.len();
         keys.clear();
@@ -91,8 +91,7 @@ impl<const D: usize, T: Real> ParticleSystem<D, T> {
                     let s = source as usize;
                     image_key(particle_key(self.id[s]), &self.x[s], &self.x[n + k], mirrored)
                 }
-                GhostOrigin::Remote { key } => key,
-                GhostOrigin::Fixed => FIXED_KEYS | k as u64,
+                GhostOrigin::Remote { key } | GhostOrigin::Fixed { key } => key,
             });
         }
     }

@@ -113,7 +113,14 @@ pub enum GhostOrigin {
     },
     /// A particle with a state of its own (a dummy particle holding the
     /// initial state): zero slopes.
-    Fixed,
+    Fixed {
+        /// Its order key for sums in id order (`SumOrder::ById`): distinct
+        /// among the ghosts and from the fluid's keys (`id << 9`, with the
+        /// low 9 bits for images), and the same wherever the ghost is made.
+        /// The crate's dummy particles set the top bit, then their source's
+        /// id and the planes they mirror.
+        key: u64,
+    },
     /// A copy of a particle that another rank of a distributed run owns
     /// (or of an image of one): its state and slopes come from that rank.
     Remote {

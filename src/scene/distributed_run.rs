@@ -5,7 +5,7 @@ use crate::comm::Communicator;
 use crate::decomp::Orb;
 use crate::distributed::{Distributed, Halo};
 use crate::error::{ConfigError, Error};
-use crate::integrator::{StepInfo, Stepping, TimeStep};
+use crate::integrator::{Observer, Stepping, TimeStep};
 use crate::particles::{ParticleSystem, SmoothingLength};
 use crate::real::Real;
 use crate::scheme::Scheme;
@@ -39,14 +39,17 @@ pub struct DistributedOutcome<const D: usize, T: Real = f64> {
 /// communicator, with the scheme and run settings of `cfg` and the domains
 /// of an [`Orb`] rebalanced above `rebalance` (see
 /// [`Distributed::with_rebalancing`]; infinite for never), calling
-/// `progress` after every step on every rank.
+/// `observer` after every step on every rank with the rank's own particles
+/// (a [`VtkSeries::pieces`](crate::output) writes each rank's piece; a
+/// closure `|sys, info| ...` reports progress). An observer's error on one
+/// rank stops every rank.
 ///
 /// Every rank passes its own share of the particles (any split, ids
 /// distinct across ranks: all on rank 0 and none elsewhere will do) and
 /// the same `cfg`, `t_end`, `dt` and halo settings. Sums are in id order
 /// (`cfg.sum_order` is not used), so the result equals, bit for bit, a
 /// serial run of [`simulate`](super::simulate) with
-/// [`SumOrder::ById`](crate::SumOrder::ById) and the periodic boundary the
+/// [`SumOrder::ById`](crate::SumOrder::ById) and the box boundary the
 /// halo's axes describe. Individual time steps are
 /// [`ConfigError::Incompatible`]. The wall time covers the stepping alone
 /// (on rank 0; every rank waits for the slowest at each exchange).
@@ -57,7 +60,7 @@ pub fn simulate_distributed<const D: usize, T: Real, C: Communicator>(
     dt: TimeStep<T>,
     cfg: &RunConfig,
     rebalance: f64,
-    progress: &mut dyn FnMut(&StepInfo),
+    observer: &mut dyn Observer<D, T>,
 ) -> Result<DistributedOutcome<D, T>, Error> {
     /// The run, waiting for its scheme.
     struct Run<'a, const D: usize, T: Real, C: Communicator> {
@@ -67,12 +70,12 @@ pub fn simulate_distributed<const D: usize, T: Real, C: Communicator>(
         dt: TimeStep<T>,
         cfg: &'a RunConfig,
         rebalance: f64,
-        progress: &'a mut dyn FnMut(&StepInfo),
+        observer: &'a mut dyn Observer<D, T>,
     }
     impl<const D: usize, T: Real, C: Communicator> SchemeTask<D, T> for Run<'_, D, T, C> {
         type Output = DistributedOutcome<D, T>;
         fn run<S: Scheme<D, T>>(self, scheme: S) -> Result<DistributedOutcome<D, T>, Error> {
-            let Run { halo, mut sys, t_end, dt, cfg, rebalance, progress } = self;
+            let Run { halo, mut sys, t_end, dt, cfg, rebalance, observer } = self;
             if cfg.stepping != Stepping::Global {
                 return Err(ConfigError::Incompatible {
                     what: "individual time steps",
@@ -86,15 +89,14 @@ pub fn simulate_distributed<const D: usize, T: Real, C: Communicator>(
             let name = scheme.name();
             let mut run = Distributed::new(scheme, halo, Orb::new(), dt, &mut sys)?
                 .with_execution(cfg.execution)
-                .with_method(cfg.method)
+                .with_method(cfg.method)?
                 .with_energy(cfg.energy)
                 .with_step_limit(cfg.max_steps.unwrap_or(u64::MAX))
                 .with_rebalancing(rebalance)?;
             let initial = run.gather_system(&sys)?;
             let (sent_before, exchanges_before) = (run.halo().bytes_sent(), run.halo().exchanges());
             let start = Instant::now();
-            let mut watch = |_: &ParticleSystem<D, T>, info: &StepInfo| progress(info);
-            let stats = run.run_until(&mut sys, t_end, &mut watch)?;
+            let stats = run.run_until(&mut sys, t_end, observer)?;
             let wall_s = start.elapsed().as_secs_f64();
             let sent = run.halo().bytes_sent() - sent_before;
             let exchanges = run.halo().exchanges() - exchanges_before;
@@ -128,5 +130,5 @@ pub fn simulate_distributed<const D: usize, T: Real, C: Communicator>(
             })
         }
     }
-    with_scheme(cfg, Run { halo, sys, t_end, dt, cfg, rebalance, progress })
+    with_scheme(cfg, Run { halo, sys, t_end, dt, cfg, rebalance, observer })
 }

@@ -8,6 +8,8 @@
 use super::compare::ErrorNorms;
 use super::{ShockTube, shock_position, total_variation};
 use crate::boundary::{AnyBoundary, BoundaryHandler, DummyParticles, Periodic, ReflectingWall};
+use crate::comm::Communicator;
+use crate::distributed::Halo;
 use crate::error::{ConfigError, Error, OutputError};
 use crate::integrator::{EnergyVariable, Integrator, Method, Observer, StepInfo, Stepping, TimeStep};
 use crate::kernel::{CubicSpline, Kernel, Quintic};
@@ -519,6 +521,35 @@ impl ShockTube {
         let boundary = cfg.boundary.handler(self.domain)?;
         let outcome = simulate_with(scheme, boundary, sys, self.t_end, self.time_step(cfg.time_step), cfg, progress)?;
         self.report(cfg.variant, outcome)
+    }
+
+    /// Collective: runs the tube over the ranks of `comm` with `cfg` (its
+    /// boundary on the ranks' halo: dummy particles, walls and periodic
+    /// ends work as in one process), rebalancing above `rebalance` (see
+    /// [`simulate_distributed`](super::simulate_distributed)), and on rank 0
+    /// compares the gathered result with the exact solution. Every rank
+    /// calls it with the same arguments; rank 0 builds the particles. The
+    /// result equals [`ShockTube::run`] with
+    /// [`SumOrder::ById`](crate::SumOrder::ById) bit for bit. Rank 0 gets
+    /// `Some` report, the others `None`; every rank gets the run's
+    /// communication figures (their `outcome` taken into the report).
+    pub fn run_distributed<C: Communicator>(
+        &self,
+        comm: C,
+        cfg: &RunConfig,
+        rebalance: f64,
+        observer: &mut dyn Observer<1>,
+    ) -> Result<(Option<RunReport>, super::DistributedOutcome<1>), Error> {
+        let rule = SmoothingLength::Adaptive { eta: self.h_factor };
+        let sys = if comm.rank() == 0 { self.build::<f64>(rule)? } else { ParticleSystem::empty(self.gas()?, rule)? };
+        let halo = match cfg.boundary.handler(self.domain)? {
+            AnyBoundary::None => Halo::new(comm),
+            AnyBoundary::Box(b) => Halo::for_box(comm, &b)?,
+        };
+        let dt = self.time_step(cfg.time_step);
+        let mut run = super::simulate_distributed(halo, sys, self.t_end, dt, cfg, rebalance, observer)?;
+        let report = run.outcome.take().map(|outcome| self.report(cfg.variant, outcome)).transpose()?;
+        Ok((report, run))
     }
 
     /// Scores a finished run against the exact solution.

@@ -744,23 +744,36 @@ fn ghost_slopes<const D: usize, T: Real>(sys: &ParticleSystem<D, T>, nf: usize, 
         let out = &mut ghosts[k * nf..(k + 1) * nf];
         match *origin {
             GhostOrigin::Image { source, mirrored } => {
-                let src = &fluid[source as usize * nf..(source as usize + 1) * nf];
-                for (f, (slot, g)) in out.iter_mut().zip(src).enumerate() {
-                    let mut g = *g;
-                    for axis in 0..D {
-                        if mirrored & (1 << axis) != 0 {
-                            g[axis] = -g[axis];
-                        }
-                    }
-                    let flips = f >= V && mirrored & (1 << (f - V)) != 0;
-                    *slot = if flips { -g } else { g };
-                }
+                image_slopes(&fluid[source as usize * nf..(source as usize + 1) * nf], mirrored, out)
             }
-            GhostOrigin::Fixed => out.iter_mut().for_each(|s| *s = SVector::zeros()),
+            GhostOrigin::Fixed { .. } => out.iter_mut().for_each(|s| *s = SVector::zeros()),
             // Its owner's slopes arrive after this (`BoundaryHandler::share_slopes`).
             GhostOrigin::Remote { .. } => {}
         }
     }
+}
+
+/// An image's slopes `out` from its source's `src` (one gradient per
+/// field): see [`image_slope`].
+fn image_slopes<const D: usize, T: Real>(src: &[SVector<T, D>], mirrored: u8, out: &mut [SVector<T, D>]) {
+    for (f, (slot, g)) in out.iter_mut().zip(src).enumerate() {
+        *slot = image_slope(*g, f, mirrored);
+    }
+}
+
+/// The slope of field `f` of an image mirrored across the planes normal to
+/// the axes set in `mirrored`, from its source's `g`: the component along a
+/// mirrored axis changes sign, and the whole gradient too where the field
+/// is the velocity component along a mirrored axis. A distributed run's
+/// halo sends its images' slopes through this.
+pub(crate) fn image_slope<const D: usize, T: Real>(mut g: SVector<T, D>, f: usize, mirrored: u8) -> SVector<T, D> {
+    for axis in 0..D {
+        if mirrored & (1 << axis) != 0 {
+            g[axis] = -g[axis];
+        }
+    }
+    let flips = f >= V && mirrored & (1 << (f - V)) != 0;
+    if flips { -g } else { g }
 }
 
 /// The two sides' reconstructed states `xl` (of particle $i$, value `qi`) and

@@ -23,6 +23,7 @@ mod schedule;
 mod standard;
 mod weights;
 
+pub(crate) use contact::image_slope;
 pub use contact::{ContactSph, Reconstruction, VacuumTreatment};
 pub use schedule::{Impulses, Schedule};
 pub use standard::{ArtificialViscosity, SphForm, StandardSph};

@@ -88,7 +88,7 @@ fn serial<const D: usize, L: Limiter<D> + Clone>(limiter: L, n: usize, drift: SV
 
 fn bits<const D: usize>(p: &GhostParticle<D>) -> Vec<u64> {
     let mut b: Vec<u64> = p.x.iter().chain(p.v.iter()).map(|c| c.to_bits()).collect();
-    b.extend([p.rho, p.e, p.p, p.h].map(f64::to_bits));
+    b.extend([p.m, p.rho, p.e, p.p, p.h].map(f64::to_bits));
     b
 }
 
@@ -392,4 +392,203 @@ fn the_2d_sedov_scene_on_four_ranks_gives_the_bits_of_one_process() {
         run.gather(&sys).unwrap()
     });
     assert_eq!(differing(&reference, results[0].as_ref().unwrap()), 0);
+}
+
+/// Runs `sys0` for `steps` steps with the scheme `make()` builds, in one
+/// process with `boundary` and sums in id order, and on 1 to 4 ranks (every
+/// particle on rank 0 at the start) with a halo for the same box; every
+/// particle must have the same bits, and mass the same total. Returns the
+/// ranks' imbalance at the end, per rank count.
+fn same_bits_on_ranks<const D: usize, S: Scheme<D> + Send>(
+    sys0: &ParticleSystem<D>,
+    boundary: boundary::BoxBoundary<D>,
+    make: impl Fn() -> S + Sync,
+    dt: TimeStep,
+    steps: u64,
+) {
+    let mut sys = sys0.clone();
+    let mut integ = Integrator::new(make(), boundary.clone(), dt, &mut sys)
+        .unwrap()
+        .with_sum_order(SumOrder::ById, &mut sys)
+        .unwrap();
+    integ.run_steps(&mut sys, steps, &mut ()).unwrap();
+    let mut reference: State<D> = (0..sys.len()).map(|i| (sys.ids()[i], sys.particle(i))).collect();
+    reference.sort_by_key(|p| p.0);
+    let mass0: f64 = sys0.masses().iter().sum();
+    let run = |comm: &mut dyn Communicator| {
+        let mut sys = if comm.rank() == 0 {
+            sys0.clone()
+        } else {
+            ParticleSystem::empty(*sys0.gas(), sys0.smoothing_rule()).unwrap()
+        };
+        let halo = Halo::for_box(comm, &boundary).unwrap();
+        let mut run = Distributed::new(make(), halo, Orb::new(), dt, &mut sys).unwrap();
+        run.run_steps(&mut sys, steps).unwrap();
+        let totals = run.totals(&sys).unwrap();
+        (run.gather(&sys).unwrap(), totals)
+    };
+    for ranks in 1..=4 {
+        let results =
+            if ranks == 1 { vec![run(&mut SingleProcess)] } else { ThreadGroup::run(ranks, |mut comm| run(&mut comm)) };
+        let (all, totals) = results.into_iter().next().unwrap();
+        let all = all.unwrap();
+        let moved = differing(&reference, &all);
+        println!(
+            "{D}D {}, {ranks} ranks: {moved} of {} particles differ; imbalance {:.3}",
+            boundary.name(),
+            all.len(),
+            totals.imbalance
+        );
+        assert_eq!(moved, 0, "{D}D {} on {ranks} ranks", boundary.name());
+        // Every particle kept its mass (the bits above): the ranks' total
+        // differs from one sum only by the grouping of the reduction.
+        assert_eq!(all.len(), sys0.len());
+        assert!(((totals.mass - mass0) / mass0).abs() < 1e-12, "mass {} against {mass0}", totals.mass);
+    }
+}
+
+/// The paper's T41 between its dummy particles, with the paper's WENO5
+/// limiter: the dummies of each end live on the rank that held their
+/// sources at the start, and reach the others through the halo.
+#[test]
+fn the_paper_t41_tube_between_dummy_particles_on_one_to_four_ranks_gives_the_bits_of_one_process() {
+    let tube = scene::cases::t41();
+    let sys0 = tube.build::<f64>(SmoothingLength::Adaptive { eta: tube.h_factor }).unwrap();
+    let (a, b) = tube.domain;
+    let dummies = boundary::DummyParticles::<1>::new(a, b).unwrap().into();
+    same_bits_on_ranks(&sys0, dummies, || ContactSph::<1>::with_limiter(AntiDiffusiveWeno), TimeStep::Cfl(0.3), 60);
+}
+
+/// T42 pushed by a piston: a reflecting wall moving in at 0.5 on the left,
+/// one at rest on the right; mirror images across ranks.
+#[test]
+fn a_tube_pushed_by_a_piston_on_one_to_four_ranks_gives_the_bits_of_one_process() {
+    use boundary::{ReflectingWall, Wall};
+    let tube = scene::cases::t42();
+    let sys0 = tube.build::<f64>(SmoothingLength::Adaptive { eta: tube.h_factor }).unwrap();
+    let (a, b) = tube.domain;
+    let walls = ReflectingWall::<1>::with_walls(Some(Wall::moving(a, 0.5)), Some(Wall::at_rest(b))).unwrap().into();
+    same_bits_on_ranks(&sys0, walls, || ContactSph::<1>::with_limiter(Weno5Minmod), TimeStep::Cfl(0.3), 60);
+}
+
+/// A 2D blast in a box closed by walls along x (the lower one a piston)
+/// and dummy particles along y: images of dummies across the walls at the
+/// corners, on ranks that cut through both.
+#[test]
+fn a_2d_blast_between_walls_and_dummies_on_one_to_four_ranks_gives_the_bits_of_one_process() {
+    use boundary::{DummyParticles, ReflectingWall, Wall};
+    let sys0 = blast::<2>(24, SVector::zeros(), |_| true);
+    let walls = ReflectingWall::<2>::on_axis(0, Some(Wall::moving(0.0, 0.3)), Some(Wall::at_rest(1.0))).unwrap();
+    let b = walls.and(DummyParticles::<2>::on_axis(1, 0.0, 1.0).unwrap()).unwrap();
+    // 45 steps: the ranks reorder their particles in space at steps 20
+    // and 40, each its own way, without a collective step out of line.
+    same_bits_on_ranks(&sys0, b, || ContactSph::<2>::with_limiter(LimitedGradient), TimeStep::Cfl(0.3), 45);
+}
+
+/// A 3D blast drifting along a periodic z between walls on x and y: the
+/// mirror of a mirror at the edges, periodic images of mirror images.
+#[test]
+fn a_3d_blast_between_walls_on_one_to_four_ranks_gives_the_bits_of_one_process() {
+    use boundary::{Periodic, ReflectingWall};
+    let sys0 = blast::<3>(14, SVector::<f64, 3>::new(0.0, 0.0, 0.5), |_| true);
+    let walls = ReflectingWall::<3>::on_axis(0, Some(boundary::Wall::at_rest(0.0)), Some(boundary::Wall::at_rest(1.0)))
+        .unwrap()
+        .and(
+            ReflectingWall::<3>::on_axis(1, Some(boundary::Wall::at_rest(0.0)), Some(boundary::Wall::at_rest(1.0)))
+                .unwrap(),
+        )
+        .unwrap()
+        .and(Periodic::<3>::along(2, 0.0, 1.0).unwrap())
+        .unwrap();
+    same_bits_on_ranks(&sys0, walls, || ContactSph::<3>::with_limiter(LimitedGradient), TimeStep::Cfl(0.3), 8);
+}
+
+/// Every rank writes its own particles as a VTK piece and rank 0 the
+/// master file: read back through vtkio (master, then its pieces), the
+/// pieces hold every particle once, with the gathered run's positions and
+/// densities.
+#[cfg(feature = "vtk")]
+#[test]
+fn every_rank_writes_its_piece_and_the_master_file_opens_them_as_one_grid() {
+    use contact_sph::integrator::Observer;
+    use contact_sph::output::vtk::{VtkSeries, vtkio};
+    let dir = std::env::temp_dir().join(format!("contact-sph-pieces-{}", std::process::id()));
+    let ranks = 3;
+    let results = ThreadGroup::run(ranks, |comm| {
+        let (rank, size) = (comm.rank(), comm.size());
+        let mut sys = blast::<2>(16, SVector::<f64, 2>::new(0.5, 0.2), |id| id % size as u64 == rank as u64);
+        let scheme = ContactSph::<2>::with_limiter(LimitedGradient);
+        let mut run = Distributed::new(scheme, halo::<2, _>(comm), Orb::new(), TimeStep::Cfl(0.3), &mut sys).unwrap();
+        let mut series = VtkSeries::pieces(&dir, "blast", 2, rank, size).unwrap();
+        for _ in 0..4 {
+            let info = run.step_at_most(&mut sys, f64::INFINITY).unwrap();
+            series.observe(&sys, &info).unwrap();
+        }
+        (sys.len(), run.gather(&sys).unwrap())
+    });
+    let gathered = results[0].1.clone().unwrap();
+    let counts: Vec<usize> = results.iter().map(|r| r.0).collect();
+    let mut vtk = vtkio::Vtk::import(dir.join("blast_00001.pvtu")).expect("rank 0 wrote the master file");
+    vtk.load_all_pieces().expect("the master file's pieces load");
+    let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else { panic!("an unstructured grid") };
+    assert_eq!(pieces.len(), ranks);
+    let mut seen = Vec::new();
+    for (rank, piece) in pieces.into_iter().enumerate() {
+        let piece = piece.into_loaded_piece_data(None).unwrap();
+        let points: Vec<f64> = piece.points.cast_into().unwrap();
+        let array = |name: &str| -> vtkio::model::IOBuffer {
+            piece
+                .data
+                .point
+                .iter()
+                .find_map(|a| match a {
+                    vtkio::model::Attribute::DataArray(d) if d.name == name => Some(d.data.clone()),
+                    _ => None,
+                })
+                .unwrap_or_else(|| panic!("no {name} array"))
+        };
+        let ids: Vec<u64> = array("id").cast_into().unwrap();
+        let rho: Vec<f64> = array("rho").cast_into().unwrap();
+        assert_eq!(ids.len(), counts[rank], "rank {rank}'s piece holds its particles");
+        for (k, id) in ids.iter().enumerate() {
+            seen.push((*id, [points[3 * k], points[3 * k + 1], points[3 * k + 2]], rho[k]));
+        }
+    }
+    seen.sort_by_key(|s| s.0);
+    assert_eq!(seen.len(), gathered.len());
+    for ((id, x, rho), (gid, g)) in seen.iter().zip(&gathered) {
+        assert_eq!(id, gid);
+        assert_eq!([x[0], x[1], x[2]], [g.x[0], g.x[1], 0.0]);
+        assert_eq!(*rho, g.rho);
+    }
+    let index = std::fs::read_to_string(dir.join("blast.pvd")).unwrap();
+    assert_eq!(index.matches(".pvtu").count(), 2, "{index}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Toro's test 5 through `ShockTube::run_distributed` (the paper's dummy
+/// particles, WENO5-AD): the gas streams across the ranks until one is left
+/// with no particle, and the profile is still one process's, bit for bit.
+#[test]
+fn a_shock_tube_that_empties_a_rank_gives_the_bits_of_one_process() {
+    use contact_sph::scene::{RunConfig, cases};
+    let tube = cases::toro(5).unwrap();
+    let cfg = RunConfig { sum_order: SumOrder::ById, ..RunConfig::default() };
+    let serial = tube.run(&cfg, &mut |_| {}).unwrap();
+    let results = ThreadGroup::run(2, |comm| tube.run_distributed(comm, &cfg, f64::INFINITY, &mut ()).unwrap());
+    let (report, spread) = &results[0];
+    let report = report.as_ref().expect("rank 0 has the report");
+    assert!(results[1].0.is_none());
+    println!("Toro 5 on 2 ranks: imbalance {} at the end, {} bytes a step", spread.imbalance, spread.bytes_per_step);
+    assert!(spread.imbalance > 1.9, "no rank was emptied: imbalance {}", spread.imbalance);
+    assert_eq!(report.outcome.steps, serial.outcome.steps);
+    let (a, b) = (&serial.outcome.system, &report.outcome.system);
+    assert_eq!(a.len(), b.len());
+    let state = |s: &ParticleSystem<1>| {
+        let mut v: State<1> = (0..s.len()).map(|i| (s.ids()[i], s.particle(i))).collect();
+        v.sort_by_key(|p| p.0);
+        v
+    };
+    assert_eq!(differing(&state(a), &state(b)), 0);
+    assert_eq!(report.window.rho.to_bits(), serial.window.rho.to_bits());
 }

@@ -38,8 +38,9 @@ fn system<const D: usize>(x: &[SVector<f64, D>], h: &[f64], ghosts: &[(SVector<f
         .build()
         .expect("a valid system");
     let mut g = sys.ghosts_mut();
-    for &(x, h) in ghosts {
-        g.push(GhostParticle { x, v: SVector::zeros(), m: 1.0, rho: 1.0, e: 2.5, p: 1.0, h }, GhostOrigin::Fixed);
+    for (k, &(x, h)) in ghosts.iter().enumerate() {
+        let origin = GhostOrigin::Fixed { key: u64::MAX - k as u64 };
+        g.push(GhostParticle { x, v: SVector::zeros(), m: 1.0, rho: 1.0, e: 2.5, p: 1.0, h }, origin);
     }
     sys
 }
