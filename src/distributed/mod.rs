@@ -23,8 +23,8 @@
 //! so does [`SingleProcess`](crate::comm::SingleProcess) (the one-rank run
 //! goes through the same code). Against a plain serial
 //! [`Integrator`] with [`SumOrder::ById`]
-//! and the same periodic box, the results are the same too (the images are
-//! made with the same arithmetic); see the tests.
+//! and the same box boundary, the results are the same too (the images and
+//! dummy particles are made with the same arithmetic); see the tests.
 //!
 //! # Failures
 //! A rank whose step fails (a negative pressure, a vacuum) reports its own
@@ -56,9 +56,15 @@
 //! does not change by a bit: sums are in id order, whichever rank holds a
 //! particle.
 //!
+//! # Boundaries
+//! The halo takes any box boundary ([`Halo::for_box`]): periodic ends,
+//! reflecting (and moving) walls and dummy particles, imaged and placed
+//! with the one-process arithmetic and order keys, so they give the same
+//! bits too.
+//!
 //! # Not yet
-//! Walls and dummy particles (periodic and open axes only) and individual
-//! time steps are not available in distributed runs.
+//! Individual time steps and SSP-RK2 are not available in distributed runs
+//! ([`ConfigError::Incompatible`]).
 
 mod codec;
 mod halo;

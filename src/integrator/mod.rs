@@ -504,27 +504,24 @@ impl<const D: usize, T: Real, S: Scheme<D, T>, B: BoundaryHandler<D, T>> Integra
     /// neighbours and densities.
     fn reorder_in_space(&mut self, sys: &mut ParticleSystem<D, T>) {
         self.reorder.morton(sys);
-        if self.reorder.is_identity() {
-            return;
+        if !self.reorder.is_identity() {
+            sys.apply_order(&mut self.reorder);
+            let n = sys.len();
+            if self.rates.len() == n {
+                self.reorder.apply(&mut self.rates);
+            }
+            if self.energy_rate.len() == n {
+                self.reorder.apply(&mut self.energy_rate);
+            }
+            self.hier.reorder(&mut self.reorder);
         }
-        sys.apply_order(&mut self.reorder);
-        let n = sys.len();
-        if self.rates.len() == n {
-            self.reorder.apply(&mut self.rates);
-        }
-        if self.energy_rate.len() == n {
-            self.reorder.apply(&mut self.energy_rate);
-        }
-        self.hier.reorder(&mut self.reorder);
-        // The neighbours and ghosts now index the old order. Leapfrog's next
-        // step starts from its kept rates (reordered above) and searches
-        // again after its drift, so it needs no evaluation here: the order
-        // of storage then never changes a result in id order, and each rank
-        // of a distributed run may reorder on its own. A step that starts
-        // by evaluating (SSP-RK2) searches again first.
-        if !self.rates_fresh {
-            self.fresh = false;
-        }
+        // The step then starts with a fresh evaluation, whether or not the
+        // order changed: its density sum with the smoothing lengths of the
+        // last one is one more step of the density-h iteration, and a run's
+        // result must not depend on whether its particles happened to be in
+        // order already (nor may the ranks of a distributed run, which
+        // reorder each its own particles, evaluate at different steps).
+        self.fresh = false;
         self.cfl_kept = false;
     }
 
