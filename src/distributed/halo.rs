@@ -73,6 +73,10 @@ pub struct Halo<const D: usize, C: Communicator, T: Real = f64> {
     /// Set while a distributed run is being built: dropping the halo then
     /// (its rank failed on its own) tells the other ranks at their next exchange.
     armed: bool,
+    /// Scratch of the position exchange: one source's candidate copies, and
+    /// in 1D per rank and side the nearest copies beyond its domain.
+    candidates: Vec<Image<D>>,
+    nearest: Vec<Vec<(T, Image<D>)>>,
 }
 
 impl<const D: usize, C: Communicator, T: Real> Drop for Halo<D, C, T> {
@@ -100,6 +104,8 @@ impl<const D: usize, C: Communicator, T: Real> Halo<D, C, T> {
             domains: Vec::new(),
             reach: 0.0,
             armed: false,
+            candidates: Vec::new(),
+            nearest: Vec::new(),
         }
     }
 
@@ -415,8 +421,10 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
         self.sends.resize_with(size, Vec::new);
         self.sends.iter_mut().for_each(Vec::clear);
         self.images.clear();
-        let mut candidates = Vec::new();
-        let mut nearest = vec![Vec::new(); if D == 1 { 2 * size } else { 0 }];
+        let mut candidates = std::mem::take(&mut self.candidates);
+        let mut nearest = std::mem::take(&mut self.nearest);
+        nearest.resize_with(if D == 1 { 2 * size } else { 0 }, Vec::new);
+        nearest.iter_mut().for_each(Vec::clear);
         let n = sys.len();
         for s in 0..n + self.rules.dummies().len() {
             let of_dummy = s >= n;
@@ -460,6 +468,7 @@ impl<const D: usize, C: Communicator, T: Real> BoundaryHandler<D, T> for Halo<D,
                 if r == me { self.images.push(image) } else { self.sends[r].push(image) }
             }
         }
+        (self.candidates, self.nearest) = (candidates, nearest);
         for image in &self.images {
             let (g, _) = self.rules.ghost_state(sys, image, time);
             let origin = self.rules.origin(image);

@@ -74,13 +74,28 @@ fn run_on<const D: usize, C: Communicator, L: Limiter<D> + Clone>(
 
 /// The same blast in one process with the serial periodic boundary and sums in id order.
 fn serial<const D: usize, L: Limiter<D> + Clone>(limiter: L, n: usize, drift: SVector<f64, D>, steps: u64) -> State<D> {
-    let mut sys = blast::<D>(n, drift, |_| true);
     let b = boundary::Periodic::cube(SVector::zeros(), SVector::repeat(1.0)).unwrap();
-    let mut integ = Integrator::new(ContactSph::<D>::with_limiter(limiter), b, TimeStep::Cfl(0.3), &mut sys)
-        .unwrap()
-        .with_sum_order(SumOrder::ById, &mut sys)
-        .unwrap();
+    let scheme = ContactSph::<D>::with_limiter(limiter);
+    one_process(scheme, b, TimeStep::Cfl(0.3), blast::<D>(n, drift, |_| true), steps)
+}
+
+/// `steps` steps of `sys` in one process with `boundary` and sums in id
+/// order: every particle, sorted by id.
+fn one_process<const D: usize, S: Scheme<D>, B: BoundaryHandler<D>>(
+    scheme: S,
+    boundary: B,
+    dt: TimeStep,
+    mut sys: ParticleSystem<D>,
+    steps: u64,
+) -> State<D> {
+    let mut integ =
+        Integrator::new(scheme, boundary, dt, &mut sys).unwrap().with_sum_order(SumOrder::ById, &mut sys).unwrap();
     integ.run_steps(&mut sys, steps, &mut ()).unwrap();
+    by_id(&sys)
+}
+
+/// Every particle of `sys`, sorted by id.
+fn by_id<const D: usize>(sys: &ParticleSystem<D>) -> State<D> {
     let mut out: State<D> = (0..sys.len()).map(|i| (sys.ids()[i], sys.particle(i))).collect();
     out.sort_by_key(|p| p.0);
     out
@@ -361,44 +376,23 @@ fn threads_inside_every_rank_give_the_same_bits() {
 }
 
 /// The 2D Sedov scene (every particle on rank 0 at the start, the blast
-/// where the four domains meet): after 12 steps on 4 ranks, the bits of one
-/// process. It caught the time step's tie between bounds of equal quotient
-/// (`cfl_min`), which one process and several ranks used to break apart.
+/// where the four domains meet): after 12 steps on 1 to 4 ranks, the bits
+/// of one process. It caught the time step's tie between bounds of equal
+/// quotient (`cfl_min`), which one process and several ranks used to break apart.
 #[test]
 fn the_2d_sedov_scene_on_four_ranks_gives_the_bits_of_one_process() {
     use contact_sph::scene::lattice::LatticeKind;
     let scene =
         scene::multid::sedov::<2>(5.0 / 3.0, LatticeKind::Square, 32.0, 1.2, 1.0, 1.0, 1e-6, 2.5 / 32.0).unwrap();
     let sys0 = scene.build().unwrap();
-    let steps = 12;
-    let mut sys = sys0.clone();
-    let b = boundary::Periodic::cube(SVector::zeros(), SVector::repeat(1.0)).unwrap();
-    let mut integ = Integrator::new(ContactSph::<2>::with_limiter(LimitedGradient), b, TimeStep::Cfl(0.8), &mut sys)
-        .unwrap()
-        .with_sum_order(SumOrder::ById, &mut sys)
-        .unwrap();
-    integ.run_steps(&mut sys, steps, &mut ()).unwrap();
-    let mut reference: State<2> = (0..sys.len()).map(|i| (sys.ids()[i], sys.particle(i))).collect();
-    reference.sort_by_key(|p| p.0);
-    let results = ThreadGroup::run(4, |comm| {
-        let mut sys = if comm.rank() == 0 {
-            sys0.clone()
-        } else {
-            ParticleSystem::empty(*sys0.gas(), sys0.smoothing_rule()).unwrap()
-        };
-        let scheme = ContactSph::<2>::with_limiter(LimitedGradient);
-        let mut run = Distributed::new(scheme, halo::<2, _>(comm), Orb::new(), TimeStep::Cfl(0.8), &mut sys).unwrap();
-        run.run_steps(&mut sys, steps).unwrap();
-        run.gather(&sys).unwrap()
-    });
-    assert_eq!(differing(&reference, results[0].as_ref().unwrap()), 0);
+    let b = boundary::Periodic::cube(SVector::zeros(), SVector::repeat(1.0)).unwrap().into();
+    same_bits_on_ranks(&sys0, b, || ContactSph::<2>::with_limiter(LimitedGradient), TimeStep::Cfl(0.8), 12);
 }
 
 /// Runs `sys0` for `steps` steps with the scheme `make()` builds, in one
 /// process with `boundary` and sums in id order, and on 1 to 4 ranks (every
 /// particle on rank 0 at the start) with a halo for the same box; every
-/// particle must have the same bits, and mass the same total. Returns the
-/// ranks' imbalance at the end, per rank count.
+/// particle must have the same bits, and mass the same total.
 fn same_bits_on_ranks<const D: usize, S: Scheme<D> + Send>(
     sys0: &ParticleSystem<D>,
     boundary: boundary::BoxBoundary<D>,
@@ -406,14 +400,7 @@ fn same_bits_on_ranks<const D: usize, S: Scheme<D> + Send>(
     dt: TimeStep,
     steps: u64,
 ) {
-    let mut sys = sys0.clone();
-    let mut integ = Integrator::new(make(), boundary.clone(), dt, &mut sys)
-        .unwrap()
-        .with_sum_order(SumOrder::ById, &mut sys)
-        .unwrap();
-    integ.run_steps(&mut sys, steps, &mut ()).unwrap();
-    let mut reference: State<D> = (0..sys.len()).map(|i| (sys.ids()[i], sys.particle(i))).collect();
-    reference.sort_by_key(|p| p.0);
+    let reference = one_process(make(), boundary.clone(), dt, sys0.clone(), steps);
     let mass0: f64 = sys0.masses().iter().sum();
     let run = |comm: &mut dyn Communicator| {
         let mut sys = if comm.rank() == 0 {
@@ -584,11 +571,6 @@ fn a_shock_tube_that_empties_a_rank_gives_the_bits_of_one_process() {
     assert_eq!(report.outcome.steps, serial.outcome.steps);
     let (a, b) = (&serial.outcome.system, &report.outcome.system);
     assert_eq!(a.len(), b.len());
-    let state = |s: &ParticleSystem<1>| {
-        let mut v: State<1> = (0..s.len()).map(|i| (s.ids()[i], s.particle(i))).collect();
-        v.sort_by_key(|p| p.0);
-        v
-    };
-    assert_eq!(differing(&state(a), &state(b)), 0);
+    assert_eq!(differing(&by_id(a), &by_id(b)), 0);
     assert_eq!(report.window.rho.to_bits(), serial.window.rho.to_bits());
 }
